@@ -1,0 +1,154 @@
+//! Metrics of a finished rollout (SPEC 8.3-8.8, 16): jump height, toe-off kinematics,
+//! propulsive phase, peaks of force, torque and power, and impulse-momentum bookkeeping.
+
+use serde::Serialize;
+
+use crate::rollout::{Outcome, RolloutResult};
+
+/// Hip, knee and ankle values in JSON.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct JointValues {
+    /// Hip.
+    pub hip: f64,
+    /// Knee.
+    pub knee: f64,
+    /// Ankle.
+    pub ankle: f64,
+}
+
+impl From<[f64; 3]> for JointValues {
+    fn from(a: [f64; 3]) -> Self {
+        JointValues {
+            hip: a[0],
+            knee: a[1],
+            ankle: a[2],
+        }
+    }
+}
+
+/// The summary of one run: exactly the keys of `squatjump run --json`. SI units, rad;
+/// `None` (JSON null) where a value does not apply.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RunSummary {
+    /// "jumped" | "no_takeoff" | "fell" | "diverged".
+    pub outcome: Outcome,
+    /// v^2 / (2 g) with v the system COM vertical velocity at toe-off, m.
+    pub jump_height_m: Option<f64>,
+    /// System COM vertical velocity at toe-off, m/s.
+    pub com_vy_toe_off_m_s: Option<f64>,
+    /// Time of toe-off, s.
+    pub toe_off_time_s: Option<f64>,
+    /// Joint angles at toe-off, rad.
+    pub angles_toe_off_rad: Option<JointValues>,
+    /// Hip vertical velocity at toe-off, m/s.
+    pub hip_vy_toe_off_m_s: Option<f64>,
+    /// Barbell vertical velocity at toe-off, m/s (null without a barbell).
+    pub barbell_vy_toe_off_m_s: Option<f64>,
+    /// Propulsive phase, end of the hold to toe-off, s.
+    pub propulsive_time_s: Option<f64>,
+    /// Peak vertical GRF over the push-off (from the end of the hold to toe-off), N.
+    pub peak_grf_n: Option<f64>,
+    /// Peak |torque| per joint over the push-off, N m.
+    pub peak_torque_nm: Option<JointValues>,
+    /// Peak joint power per joint over the push-off, W.
+    pub peak_power_w: Option<JointValues>,
+    /// Anatomical limits broken during the push-off.
+    pub limit_violations: Vec<String>,
+    /// Total mass (body + barbell), kg.
+    pub total_mass_kg: f64,
+    /// Steps simulated.
+    pub steps: usize,
+}
+
+/// Figures of a run that are not in the JSON summary but in the human one.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunExtras {
+    /// Time of the peak GRF, s.
+    pub peak_grf_time_s: Option<f64>,
+    /// Flight time from toe-off to landing, s.
+    pub flight_time_s: Option<f64>,
+    /// Height from the flight time, g t^2 / 8, m.
+    pub flight_height_m: Option<f64>,
+}
+
+/// Index range of the push-off rows: from the first row at or after the hold to toe-off
+/// (or the end of the record without toe-off).
+pub fn push_off_rows(r: &RolloutResult) -> std::ops::Range<usize> {
+    let start = r
+        .record
+        .iter()
+        .position(|s| s.t > r.hold_s + 1e-12)
+        .unwrap_or(r.record.len());
+    let end = r.toe_off.map_or(r.record.len(), |i| i + 1);
+    start..end.max(start)
+}
+
+/// The JSON summary of a run.
+pub fn summarize(r: &RolloutResult) -> RunSummary {
+    let g = r.gravity_m_s2;
+    let valid = r.outcome != Outcome::Diverged;
+    let toe = if r.outcome == Outcome::Jumped {
+        r.toe_off.map(|i| r.record[i])
+    } else {
+        None
+    };
+    let rows = push_off_rows(r);
+    let push = &r.record[rows];
+    let peaks = |f: &dyn Fn(&crate::rollout::Sample, usize) -> f64| -> JointValues {
+        let mut m = [f64::NEG_INFINITY; 3];
+        for s in push {
+            for (i, v) in m.iter_mut().enumerate() {
+                *v = v.max(f(s, i));
+            }
+        }
+        m.into()
+    };
+    let have_push = valid && !push.is_empty();
+    RunSummary {
+        outcome: r.outcome,
+        jump_height_m: toe.map(|s| s.com_v[1].max(0.0).powi(2) / (2.0 * g)),
+        com_vy_toe_off_m_s: toe.map(|s| s.com_v[1]),
+        toe_off_time_s: toe.map(|s| s.t),
+        angles_toe_off_rad: toe.map(|s| s.angle.into()),
+        hip_vy_toe_off_m_s: toe.map(|s| s.hip_vy),
+        barbell_vy_toe_off_m_s: toe.and_then(|s| s.barbell_vy),
+        propulsive_time_s: toe.map(|s| s.t - r.hold_s),
+        peak_grf_n: have_push.then(|| push.iter().map(|s| s.grf_y).fold(f64::MIN, f64::max)),
+        peak_torque_nm: have_push.then(|| peaks(&|s, i| s.torque[i].abs())),
+        peak_power_w: have_push.then(|| peaks(&|s, i| s.power[i])),
+        limit_violations: r.limit_violations.clone(),
+        total_mass_kg: r.total_mass_kg,
+        steps: r.steps,
+    }
+}
+
+/// Peak-GRF time and flight figures.
+pub fn extras(r: &RolloutResult) -> RunExtras {
+    let push = &r.record[push_off_rows(r)];
+    let peak = push
+        .iter()
+        .max_by(|a, b| a.grf_y.total_cmp(&b.grf_y))
+        .map(|s| s.t);
+    let flight = match (r.toe_off, r.landing) {
+        (Some(a), Some(b)) if r.outcome == Outcome::Jumped => {
+            Some(r.record[b].t - r.record[a].t)
+        }
+        _ => None,
+    };
+    RunExtras {
+        peak_grf_time_s: (r.outcome != Outcome::Diverged).then_some(peak).flatten(),
+        flight_time_s: flight,
+        flight_height_m: flight.map(|t| r.gravity_m_s2 * t * t / 8.0),
+    }
+}
+
+/// Net vertical impulse of the ground over the push-off minus gravity's, N s: the integral of
+/// (GRF_y - m g) from t = 0 to toe-off. By impulse-momentum it equals the total mass times
+/// the COM vertical velocity at toe-off (the model starts at rest).
+pub fn net_vertical_impulse(r: &RolloutResult, upto: usize) -> f64 {
+    let w = r.total_mass_kg * r.gravity_m_s2;
+    r.record[..=upto]
+        .iter()
+        .map(|s| (s.grf_y - w) * r.dt)
+        .sum()
+}

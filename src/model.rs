@@ -1,0 +1,461 @@
+//! Builds the rapier2d world of a scene: four segments, a five-link spring toe, the toe slot,
+//! the ground, and the constants a rollout needs (masses, frames, generators).
+//!
+//! Body frames (all rotations are the angle of the body's local +x axis from world +x):
+//! - foot: origin at the heel on the sole, +x along the sole towards the toes;
+//! - shanks: origin at the ankle, +x towards the knee;
+//! - thighs: origin at the knee, +x towards the hip;
+//! - upper body: origin at the hip, +x towards the head (the barbell is part of this body);
+//! - toe link i: origin at its proximal joint, +x towards the tip.
+//!
+//! With phi_f, phi_s, phi_t, phi_u the foot, shank, thigh and upper-body angles, the joint
+//! angles of SPEC 1 are hip = pi + phi_u - phi_t, knee = pi + phi_s - phi_t and
+//! ankle = phi_s - phi_f - pi/2.
+//!
+//! A [`Model`] never changes during a rollout: a rollout clones its [`World`] and steps the
+//! clone.
+
+use std::f64::consts::{FRAC_PI_2, PI};
+
+use rapier2d_f64::prelude::*;
+
+use crate::actuators::TorqueGenerators;
+use crate::scene::{ContactModel, Joints, Scene};
+
+/// Everything rapier steps: the sets and the pipeline's persistent structures.
+#[derive(Clone)]
+pub struct World {
+    /// Rigid bodies.
+    pub bodies: RigidBodySet,
+    /// Colliders.
+    pub colliders: ColliderSet,
+    /// Impulse joints.
+    pub impulse_joints: ImpulseJointSet,
+    /// Multibody joints (unused, required by the pipeline).
+    pub multibody_joints: MultibodyJointSet,
+    /// Soft bodies (unused, required by the pipeline).
+    pub soft_bodies: SoftBodySet,
+    /// Island manager.
+    pub islands: IslandManager,
+    /// Broad phase.
+    pub broad_phase: BroadPhaseBvh,
+    /// Narrow phase (holds the contact pairs, and so the contact impulses).
+    pub narrow_phase: NarrowPhase,
+    /// Continuous collision detection (off for every body).
+    pub ccd: CCDSolver,
+}
+
+/// Handles of the model's parts in its [`World`].
+#[derive(Debug, Clone)]
+pub struct Handles {
+    /// The fixed ground / force plate body.
+    pub ground: RigidBodyHandle,
+    /// The ground's collider.
+    pub ground_collider: ColliderHandle,
+    /// Foot polygon.
+    pub foot: RigidBodyHandle,
+    /// Shanks.
+    pub shanks: RigidBodyHandle,
+    /// Thighs.
+    pub thighs: RigidBodyHandle,
+    /// Upper body (with the barbell).
+    pub upper_body: RigidBodyHandle,
+    /// Toe links, ball to tip.
+    pub toe: Vec<RigidBodyHandle>,
+    /// Hip joint (thighs - upper body).
+    pub hip: ImpulseJointHandle,
+    /// Knee joint (shanks - thighs).
+    pub knee: ImpulseJointHandle,
+    /// Ankle joint (foot - shanks).
+    pub ankle: ImpulseJointHandle,
+    /// Joints of the toe: ball (foot - first link), then link to link.
+    pub toe_joints: Vec<ImpulseJointHandle>,
+    /// The vertical slot holding the toe tip until toe-off.
+    pub toe_slot: ImpulseJointHandle,
+}
+
+/// A joint's anchor on each of its two bodies, in the bodies' frames.
+#[derive(Debug, Clone, Copy)]
+pub struct JointAnchors {
+    /// First body.
+    pub body1: RigidBodyHandle,
+    /// Anchor in the first body's frame.
+    pub anchor1: Vector,
+    /// Second body.
+    pub body2: RigidBodyHandle,
+    /// Anchor in the second body's frame.
+    pub anchor2: Vector,
+}
+
+/// A built model: the world at the start posture and what a rollout needs to drive and
+/// measure it. Immutable during rollouts.
+#[derive(Clone)]
+pub struct Model {
+    /// The scene it was built from.
+    pub scene: Scene,
+    /// The world at t = 0.
+    pub world: World,
+    /// Handles into the world.
+    pub handles: Handles,
+    /// rapier's integration parameters (time step, substeps, contact softness).
+    pub params: IntegrationParameters,
+    /// Gravity vector, m/s^2.
+    pub gravity: Vector,
+    /// The torque generators.
+    pub generators: TorqueGenerators,
+    /// Total mass (body + barbell), kg.
+    pub total_mass_kg: f64,
+    /// Barbell centre in the upper-body frame, if there is a barbell.
+    pub barbell_local: Option<Vector>,
+    /// Anchors of hip, knee, ankle (for constraint-error checks).
+    pub main_joint_anchors: Joints<JointAnchors>,
+    /// Anchors of the toe joints, ball first.
+    pub toe_joint_anchors: Vec<JointAnchors>,
+    /// Number of steps of a full rollout (to `integration.end_s`).
+    pub max_steps: usize,
+}
+
+/// Collision group of the foot and toe colliders.
+const FOOT_GROUP: Group = Group::GROUP_1;
+/// Collision group of the ground.
+const GROUND_GROUP: Group = Group::GROUP_2;
+
+/// World positions and segment angles of the start posture.
+#[derive(Debug, Clone, Copy)]
+pub struct StartPose {
+    /// Foot angle (0: sole flat).
+    pub phi_foot: f64,
+    /// Shank angle.
+    pub phi_shanks: f64,
+    /// Thigh angle.
+    pub phi_thighs: f64,
+    /// Upper-body angle.
+    pub phi_upper: f64,
+    /// Ankle joint centre.
+    pub ankle: Vector,
+    /// Knee joint centre.
+    pub knee: Vector,
+    /// Hip joint centre.
+    pub hip: Vector,
+}
+
+/// Places the segments for a start posture with the heel at the origin and the sole flat.
+pub fn start_pose(scene: &Scene) -> StartPose {
+    let s = &scene.subject;
+    let p = &scene.start_posture;
+    let phi_foot = 0.0;
+    let phi_shanks = p.ankle + FRAC_PI_2 + phi_foot;
+    let phi_thighs = PI + phi_shanks - p.knee;
+    let phi_upper = p.hip - PI + phi_thighs;
+    let dir = |a: f64| Vector::new(a.cos(), a.sin());
+    let ankle = Vector::new(s.foot.ankle[0], s.foot.ankle[1]);
+    let knee = ankle + dir(phi_shanks) * s.shanks.length_m;
+    let hip = knee + dir(phi_thighs) * s.thighs.length_m;
+    StartPose {
+        phi_foot,
+        phi_shanks,
+        phi_thighs,
+        phi_upper,
+        ankle,
+        knee,
+        hip,
+    }
+}
+
+/// rapier's integration parameters for a scene.
+pub fn integration_parameters(scene: &Scene) -> IntegrationParameters {
+    let mut p = IntegrationParameters {
+        dt: scene.integration.dt_s,
+        num_solver_iterations: scene.integration.solver_iterations,
+        normalized_allowed_linear_error: scene.integration.allowed_penetration_m,
+        ..IntegrationParameters::default()
+    };
+    let substep = scene.integration.dt_s / scene.integration.solver_iterations as f64;
+    match scene.contact_model() {
+        ContactModel::RapierDefault => {}
+        ContactModel::Rigid => {
+            // As stiff as the substep allows stably: a quarter of the substep rate, strongly
+            // damped, and at most 0.1 mm of uncorrected penetration.
+            let f = (0.25 / substep).min(1000.0);
+            let c = SpringCoefficients::new(f, 5.0);
+            p.contact_softness = c;
+            p.static_contact_softness = c;
+            p.normalized_allowed_linear_error = p.normalized_allowed_linear_error.min(1e-4);
+        }
+        ContactModel::Soft {
+            natural_frequency_hz,
+            damping_ratio,
+        } => {
+            let c = SpringCoefficients::new(natural_frequency_hz, damping_ratio);
+            p.contact_softness = c;
+            p.static_contact_softness = c;
+        }
+    }
+    p
+}
+
+impl Model {
+    /// Builds the world of a (validated) scene at its start posture.
+    pub fn build(scene: &Scene) -> Model {
+        let s = &scene.subject;
+        let pose = start_pose(scene);
+        let mut bodies = RigidBodySet::new();
+        let mut colliders = ColliderSet::new();
+        let mut joints = ImpulseJointSet::new();
+        let foot_groups = InteractionGroups::new(FOOT_GROUP, GROUND_GROUP, InteractionTestMode::And);
+        let ground_groups =
+            InteractionGroups::new(GROUND_GROUP, FOOT_GROUP, InteractionTestMode::And);
+
+        // Ground / force plate: its top surface is y = 0.
+        let ground = bodies.insert(RigidBodyBuilder::fixed().build());
+        let ground_collider = colliders.insert_with_parent(
+            ColliderBuilder::cuboid(2.0, 0.5)
+                .translation(Vector::new(0.0, -0.5))
+                .friction(scene.friction)
+                .collision_groups(ground_groups)
+                .build(),
+            ground,
+            &mut bodies,
+        );
+
+        let dynamic = |translation: Vector, angle: f64, com: Vector, mass: f64, inertia: f64| {
+            RigidBodyBuilder::dynamic()
+                .translation(translation)
+                .rotation(angle)
+                .additional_mass_properties(MassProperties::new(com, mass, inertia))
+                .can_sleep(false)
+                .build()
+        };
+
+        // Foot polygon.
+        let f = &s.foot;
+        let foot = bodies.insert(dynamic(
+            Vector::ZERO,
+            pose.phi_foot,
+            Vector::new(f.com[0], f.com[1]),
+            f.mass_kg,
+            f.inertia_kg_m2,
+        ));
+        let outline: Vec<Vector> = f.outline.iter().map(|p| Vector::new(p[0], p[1])).collect();
+        let foot_shape = ColliderBuilder::convex_hull(&outline)
+            .expect("validated convex outline")
+            .density(0.0)
+            .friction(scene.friction)
+            .collision_groups(foot_groups)
+            .build();
+        colliders.insert_with_parent(foot_shape, foot, &mut bodies);
+
+        // Shanks, thighs, upper body (with barbell): no colliders.
+        let seg = |g: &crate::scene::Segment| Vector::new(g.com_from_lower_joint_m, 0.0);
+        let shanks = bodies.insert(dynamic(
+            pose.ankle,
+            pose.phi_shanks,
+            seg(&s.shanks),
+            s.shanks.mass_kg,
+            s.shanks.inertia_kg_m2,
+        ));
+        let thighs = bodies.insert(dynamic(
+            pose.knee,
+            pose.phi_thighs,
+            seg(&s.thighs),
+            s.thighs.mass_kg,
+            s.thighs.inertia_kg_m2,
+        ));
+        let (ub_com, ub_mass, ub_inertia, barbell_local) = match scene.barbell {
+            None => (
+                s.upper_body.com_from_lower_joint_m,
+                s.upper_body.mass_kg,
+                s.upper_body.inertia_kg_m2,
+                None,
+            ),
+            Some(b) => {
+                let (m1, x1) = (s.upper_body.mass_kg, s.upper_body.com_from_lower_joint_m);
+                let (m2, x2) = (b.mass_kg, b.distance_from_hip_m);
+                let m = m1 + m2;
+                let x = (m1 * x1 + m2 * x2) / m;
+                let i = s.upper_body.inertia_kg_m2
+                    + m1 * (x1 - x).powi(2)
+                    + b.inertia_kg_m2
+                    + m2 * (x2 - x).powi(2);
+                (x, m, i, Some(Vector::new(x2, 0.0)))
+            }
+        };
+        let upper_body = bodies.insert(dynamic(
+            pose.hip,
+            pose.phi_upper,
+            Vector::new(ub_com, 0.0),
+            ub_mass,
+            ub_inertia,
+        ));
+
+        // Toe links along the sole line from the ball.
+        let t = &s.toe;
+        let l = t.link_length_m;
+        let mut toe = Vec::with_capacity(t.links);
+        for i in 0..t.links {
+            let x0 = f.sole_length_m + i as f64 * l;
+            let mut rb = dynamic(
+                Vector::new(x0, 0.0),
+                0.0,
+                Vector::new(0.5 * l, 0.0),
+                t.link_mass_kg,
+                t.link_inertia_kg_m2,
+            );
+            rb.set_additional_solver_iterations(scene.integration.toe_extra_iterations);
+            let h = bodies.insert(rb);
+            colliders.insert_with_parent(
+                ColliderBuilder::cuboid(0.5 * l, 0.5 * t.link_thickness_m)
+                    .translation(Vector::new(0.5 * l, 0.5 * t.link_thickness_m))
+                    .density(0.0)
+                    .friction(scene.friction)
+                    .collision_groups(foot_groups)
+                    .build(),
+                h,
+                &mut bodies,
+            );
+            toe.push(h);
+        }
+
+        let revolute = |a1: Vector, a2: Vector| {
+            RevoluteJointBuilder::new()
+                .local_anchor1(a1)
+                .local_anchor2(a2)
+                .contacts_enabled(false)
+        };
+        let anchors = |body1, anchor1, body2, anchor2| JointAnchors {
+            body1,
+            anchor1,
+            body2,
+            anchor2,
+        };
+        let ankle_a = anchors(foot, Vector::new(f.ankle[0], f.ankle[1]), shanks, Vector::ZERO);
+        let knee_a = anchors(shanks, Vector::new(s.shanks.length_m, 0.0), thighs, Vector::ZERO);
+        let hip_a = anchors(thighs, Vector::new(s.thighs.length_m, 0.0), upper_body, Vector::ZERO);
+        let mut insert = |a: &JointAnchors, builder: RevoluteJointBuilder| {
+            joints.insert(a.body1, a.body2, builder, true)
+        };
+        let ankle = insert(&ankle_a, revolute(ankle_a.anchor1, ankle_a.anchor2));
+        let knee = insert(&knee_a, revolute(knee_a.anchor1, knee_a.anchor2));
+        let hip = insert(&hip_a, revolute(hip_a.anchor1, hip_a.anchor2));
+
+        let mut toe_joint_anchors = Vec::with_capacity(t.links);
+        let mut toe_joints = Vec::with_capacity(t.links);
+        for i in 0..t.links {
+            let a = if i == 0 {
+                anchors(foot, Vector::new(f.sole_length_m, 0.0), toe[0], Vector::ZERO)
+            } else {
+                anchors(toe[i - 1], Vector::new(l, 0.0), toe[i], Vector::ZERO)
+            };
+            let builder = revolute(a.anchor1, a.anchor2)
+                .motor_model(MotorModel::ForceBased)
+                .motor_position(0.0, t.stiffness_nm_per_rad, t.damping_nms_per_rad);
+            toe_joints.push(insert(&a, builder));
+            toe_joint_anchors.push(a);
+        }
+        // The toe tip slides vertically in a slot fixed to the ground, free to rotate.
+        let tip = Vector::new(f.sole_length_m + t.links as f64 * l, 0.0);
+        let slot = PinSlotJointBuilder::new(Vector::new(0.0, 1.0))
+            .local_anchor1(tip)
+            .local_anchor2(Vector::new(l, 0.0))
+            .contacts_enabled(false);
+        let toe_slot = joints.insert(ground, toe[t.links - 1], slot, true);
+
+        // rapier folds the additional mass properties in at the first step; do it now so that
+        // masses and centres of mass are right before it (holding torques, COM).
+        let handles: Vec<RigidBodyHandle> = bodies.iter().map(|(h, _)| h).collect();
+        for h in handles {
+            bodies[h].recompute_mass_properties_from_colliders(&colliders);
+        }
+        let world = World {
+            bodies,
+            colliders,
+            impulse_joints: joints,
+            multibody_joints: MultibodyJointSet::new(),
+            soft_bodies: SoftBodySet::default(),
+            islands: IslandManager::new(),
+            broad_phase: BroadPhaseBvh::new(),
+            narrow_phase: NarrowPhase::new(),
+            ccd: CCDSolver::new(),
+        };
+        let params = integration_parameters(scene);
+        let generators = TorqueGenerators::new(
+            scene.torque_model,
+            &s.generators,
+            &scene.activation,
+            scene.hold_s,
+        );
+        let max_steps = (scene.integration.end_s / scene.integration.dt_s).ceil() as usize;
+        Model {
+            scene: scene.clone(),
+            world,
+            handles: Handles {
+                ground,
+                ground_collider,
+                foot,
+                shanks,
+                thighs,
+                upper_body,
+                toe,
+                hip,
+                knee,
+                ankle,
+                toe_joints,
+                toe_slot,
+            },
+            params,
+            gravity: Vector::new(0.0, -scene.gravity_m_s2),
+            generators,
+            total_mass_kg: scene.total_mass_kg(),
+            barbell_local,
+            main_joint_anchors: Joints {
+                hip: hip_a,
+                knee: knee_a,
+                ankle: ankle_a,
+            },
+            toe_joint_anchors,
+            max_steps,
+        }
+    }
+}
+
+/// Wraps an angle to (-pi, pi].
+pub fn wrap_angle(a: f64) -> f64 {
+    let w = a.sin().atan2(a.cos());
+    if w <= -PI {
+        w + 2.0 * PI
+    } else {
+        w
+    }
+}
+
+/// Joint angles (hip, knee, ankle; SPEC 1) from the segment angles.
+pub fn joint_angles(phi_foot: f64, phi_shanks: f64, phi_thighs: f64, phi_upper: f64) -> Joints<f64> {
+    Joints {
+        hip: PI + wrap_angle(phi_upper - phi_thighs),
+        knee: PI + wrap_angle(phi_shanks - phi_thighs),
+        ankle: wrap_angle(phi_shanks - phi_foot - FRAC_PI_2),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn joint_angle_conventions_round_trip_the_start_posture() {
+        let (hip, knee, ankle) = (1.58, 1.55, -0.49);
+        let phi_s = ankle + FRAC_PI_2;
+        let phi_t = PI + phi_s - knee;
+        let phi_u = hip - PI + phi_t;
+        let j = joint_angles(0.0, phi_s, phi_t, phi_u);
+        assert!((j.hip - hip).abs() < 1e-12);
+        assert!((j.knee - knee).abs() < 1e-12);
+        assert!((j.ankle - ankle).abs() < 1e-12);
+        // Standing: all segments vertical, foot flat -> hip = knee = pi, ankle = 0.
+        let s = joint_angles(0.0, FRAC_PI_2, FRAC_PI_2, FRAC_PI_2);
+        assert!((s.hip - PI).abs() < 1e-12 && (s.knee - PI).abs() < 1e-12);
+        assert!(s.ankle.abs() < 1e-12);
+        // Shank leaning forward over the foot is dorsiflexion (negative).
+        assert!(joint_angles(0.0, FRAC_PI_2 - 0.3, FRAC_PI_2, FRAC_PI_2).ankle < 0.0);
+    }
+}

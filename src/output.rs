@@ -1,0 +1,164 @@
+//! Outputs: the per-step CSV record, the JSON summary and the human summary beside the
+//! athlete's measured values. Files are written atomically (temporary file, then rename).
+
+use std::io::Write;
+use std::path::Path;
+
+use crate::analysis::{RunExtras, RunSummary};
+use crate::error::{Error, Result};
+use crate::rollout::Sample;
+use crate::scene::Scene;
+
+/// The CSV columns, in order (SI units, rad).
+pub const CSV_COLUMNS: [&str; 25] = [
+    "t",
+    "hip_angle",
+    "knee_angle",
+    "ankle_angle",
+    "hip_omega",
+    "knee_omega",
+    "ankle_omega",
+    "hip_act",
+    "knee_act",
+    "ankle_act",
+    "hip_torque",
+    "knee_torque",
+    "ankle_torque",
+    "hip_power",
+    "knee_power",
+    "ankle_power",
+    "grf_x",
+    "grf_y",
+    "com_x",
+    "com_y",
+    "com_vx",
+    "com_vy",
+    "hip_vy",
+    "barbell_vy",
+    "global_power",
+];
+
+/// Writes `bytes` to `path` atomically: a temporary file beside it, flushed, then renamed
+/// over the target, so that a reader never sees a half-written file.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    let io = |source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    let name = path
+        .file_name()
+        .ok_or_else(|| Error::Output(format!("{}: not a file name", path.display())))?;
+    let tmp = dir.join(format!(
+        ".{}.tmp-{}",
+        name.to_string_lossy(),
+        std::process::id()
+    ));
+    let result = (|| {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result.map_err(io)
+}
+
+/// The per-step record as CSV text (header row, then one row per step; an empty cell where a
+/// value does not apply, such as `barbell_vy` without a barbell).
+pub fn record_csv(record: &[Sample]) -> Result<Vec<u8>> {
+    let mut w = csv::Writer::from_writer(Vec::with_capacity(record.len() * 300));
+    let e = |e: csv::Error| Error::Output(format!("CSV: {e}"));
+    w.write_record(CSV_COLUMNS).map_err(e)?;
+    let mut row: Vec<String> = Vec::with_capacity(CSV_COLUMNS.len());
+    for s in record {
+        row.clear();
+        let mut push = |v: f64| row.push(format!("{v}"));
+        push(s.t);
+        s.angle.iter().for_each(|&v| push(v));
+        s.omega.iter().for_each(|&v| push(v));
+        s.act.iter().for_each(|&v| push(v));
+        s.torque.iter().for_each(|&v| push(v));
+        s.power.iter().for_each(|&v| push(v));
+        for v in [s.grf_x, s.grf_y, s.com[0], s.com[1], s.com_v[0], s.com_v[1], s.hip_vy] {
+            push(v);
+        }
+        row.push(s.barbell_vy.map_or(String::new(), |v| format!("{v}")));
+        row.push(format!("{}", s.global_power));
+        w.write_record(&row).map_err(e)?;
+    }
+    w.into_inner()
+        .map_err(|err| Error::Output(format!("CSV: {}", err.error())))
+}
+
+fn deg(r: f64) -> f64 {
+    r.to_degrees()
+}
+
+fn opt(v: Option<f64>, scale: f64, prec: usize) -> String {
+    v.map_or("-".to_string(), |v| format!("{:.*}", prec, v * scale))
+}
+
+/// The human summary of a run, with the athlete's measured values beside the simulated ones.
+pub fn human_summary(scene: &Scene, s: &RunSummary, x: &RunExtras) -> String {
+    let t = &scene.targets;
+    let mut out = String::new();
+    let mut line = |label: &str, sim: String, measured: String, unit: &str| {
+        out.push_str(&format!("  {label:<34} {sim:>10} {measured:>10}  {unit}\n"));
+    };
+    let header = format!(
+        "{} — model {:?}, contact {}, dt {} s, activation clock {}, hold {} s\n  outcome: {}{}\n  {:<34} {:>10} {:>10}\n",
+        scene.name,
+        scene.torque_model,
+        scene.contact,
+        scene.integration.dt_s,
+        scene.activation.clock.name(),
+        scene.hold_s,
+        s.outcome.name(),
+        if s.limit_violations.is_empty() {
+            String::new()
+        } else {
+            format!(" (anatomical limits broken: {})", s.limit_violations.join(", "))
+        },
+        "",
+        "simulated",
+        "measured"
+    );
+    let angle = |f: fn(&crate::analysis::JointValues) -> f64| {
+        s.angles_toe_off_rad.as_ref().map(f)
+    };
+    line("jump height (from take-off velocity)", opt(s.jump_height_m, 1.0, 3), opt(t.jump_height_m, 1.0, 3), "m");
+    line("jump height (from flight time)", opt(x.flight_height_m, 1.0, 3), "-".into(), "m");
+    line("COM vertical velocity at toe-off", opt(s.com_vy_toe_off_m_s, 1.0, 3), opt(t.com_vy_m_s, 1.0, 3), "m/s");
+    line("hip vertical velocity at toe-off", opt(s.hip_vy_toe_off_m_s, 1.0, 3), opt(t.hip_vy_m_s, 1.0, 3), "m/s");
+    line("barbell vertical velocity at toe-off", opt(s.barbell_vy_toe_off_m_s, 1.0, 3), opt(t.barbell_vy_m_s, 1.0, 3), "m/s");
+    line("toe-off time", opt(s.toe_off_time_s, 1.0, 4), "-".into(), "s");
+    line("hip angle at toe-off", opt(angle(|a| a.hip), deg(1.0), 1), opt(t.hip_angle_deg, 1.0, 1), "deg");
+    line("knee angle at toe-off", opt(angle(|a| a.knee), deg(1.0), 1), opt(t.knee_angle_deg, 1.0, 1), "deg");
+    line("ankle angle at toe-off", opt(angle(|a| a.ankle), deg(1.0), 1), opt(t.ankle_angle_deg, 1.0, 1), "deg");
+    line("propulsive phase", opt(s.propulsive_time_s, 1.0, 3), opt(t.propulsive_s, 1.0, 3), "s");
+    line("flight time", opt(x.flight_time_s, 1.0, 3), opt(t.flight_s, 1.0, 3), "s");
+    line("peak vertical GRF", opt(s.peak_grf_n, 1.0, 0), opt(t.peak_grf_n, 1.0, 0), "N");
+    let before = match (x.peak_grf_time_s, s.toe_off_time_s) {
+        (Some(p), Some(o)) => Some(o - p),
+        _ => None,
+    };
+    line("time of peak GRF before toe-off", opt(before, 1.0, 3), opt(t.peak_grf_before_toe_off_s, 1.0, 3), "s");
+    for (name, f) in [
+        ("hip", (|j: &crate::analysis::JointValues| j.hip) as fn(&_) -> f64),
+        ("knee", |j| j.knee),
+        ("ankle", |j| j.ankle),
+    ] {
+        line(&format!("peak {name} torque"), opt(s.peak_torque_nm.as_ref().map(f), 1.0, 0), "-".into(), "N m");
+        line(&format!("peak {name} power"), opt(s.peak_power_w.as_ref().map(f), 1.0, 0), "-".into(), "W");
+    }
+    format!(
+        "{header}{out}  total mass {:.2} kg, {} steps\n",
+        s.total_mass_kg, s.steps
+    )
+}

@@ -1,0 +1,612 @@
+//! One rollout: steps a clone of a model's world with a fixed time step, applies the hold
+//! and generator torques, measures the force plate, records every step and detects the
+//! events (toe-off, landing) and failures (no take-off, fall, divergence) of SPEC 8.
+//!
+//! The per-step path ([`Rollout::step`]) allocates nothing: the record is preallocated and
+//! everything else lives on the stack.
+
+use std::f64::consts::{FRAC_PI_2, PI};
+
+use rapier2d_f64::prelude::*;
+
+use crate::model::{joint_angles, wrap_angle, JointAnchors, Model, World};
+use crate::scene::{Joint, Joints, ANKLE_LIMIT_RAD};
+
+/// One row of the record: the state at the end of a step, and the torques, activations and
+/// ground reaction that acted during it. SI units, rad.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sample {
+    /// Time at the end of the step, s.
+    pub t: f64,
+    /// Joint angles (hip, knee, ankle), rad.
+    pub angle: [f64; 3],
+    /// Joint angular velocities, rad/s (positive = extension / plantar flexion).
+    pub omega: [f64; 3],
+    /// Generator activations during the step (0 in the hold when torques are holding).
+    pub act: [f64; 3],
+    /// Joint torques applied during the step, N m (holding or generator torques).
+    pub torque: [f64; 3],
+    /// Joint powers T * omega, W.
+    pub power: [f64; 3],
+    /// Horizontal ground reaction force on the body (contact friction plus the toe slot), N.
+    pub grf_x: f64,
+    /// Vertical ground reaction force on the body, N.
+    pub grf_y: f64,
+    /// System centre of mass (body + barbell), m.
+    pub com: [f64; 2],
+    /// System centre-of-mass velocity, m/s.
+    pub com_v: [f64; 2],
+    /// Vertical velocity of the hip joint centre, m/s.
+    pub hip_vy: f64,
+    /// Vertical velocity of the barbell, m/s (`None` without a barbell).
+    pub barbell_vy: Option<f64>,
+    /// Global power: vertical GRF times COM vertical velocity, W.
+    pub global_power: f64,
+}
+
+/// How a rollout ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Outcome {
+    /// Left the ground: toe-off was detected.
+    Jumped,
+    /// Reached the end time without leaving the ground.
+    NoTakeoff,
+    /// Collapsed before toe-off (COM below half its start height, or the upper body past
+    /// horizontal).
+    Fell,
+    /// The state became non-finite or a velocity exploded.
+    Diverged,
+}
+
+impl Outcome {
+    /// The name used in outputs.
+    pub fn name(self) -> &'static str {
+        match self {
+            Outcome::Jumped => "jumped",
+            Outcome::NoTakeoff => "no_takeoff",
+            Outcome::Fell => "fell",
+            Outcome::Diverged => "diverged",
+        }
+    }
+}
+
+/// When a rollout stops.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StopAt {
+    /// At toe-off (all a jump-height or toe-off-kinematics score needs).
+    ToeOff,
+    /// At landing after the flight, or the end time.
+    Landing,
+    /// At the scene's end time, whatever happens.
+    End,
+}
+
+/// Which torques drive the joints.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Drive {
+    /// Holding torques until `hold_s`, then the torque generators (SPEC 7).
+    Model,
+    /// No joint torques at all (passive model).
+    Passive,
+}
+
+/// Options of a rollout.
+#[derive(Debug, Clone, Copy)]
+pub struct RolloutOptions {
+    /// When to stop.
+    pub stop: StopAt,
+    /// Which torques act.
+    pub drive: Drive,
+}
+
+impl Default for RolloutOptions {
+    fn default() -> Self {
+        RolloutOptions {
+            stop: StopAt::Landing,
+            drive: Drive::Model,
+        }
+    }
+}
+
+/// Anatomical limit flags of SPEC 8.7, as bits.
+const HIP_OVER_PI: u8 = 1;
+const KNEE_OVER_PI: u8 = 2;
+const ANKLE_BELOW: u8 = 4;
+const ANKLE_ABOVE: u8 = 8;
+
+/// Largest constraint errors seen during a rollout.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ConstraintErrors {
+    /// Largest gap between the two anchors of hip, knee, ankle, m.
+    pub main_joint_gap_m: Joints<f64>,
+    /// Largest gap at the ball (foot - first toe link), m.
+    pub ball_gap_m: f64,
+    /// Largest gap at the joints inside the toe, m.
+    pub toe_gap_m: f64,
+    /// Largest bend of any toe joint from straight, rad.
+    pub toe_bend_rad: f64,
+}
+
+impl Default for Joints<f64> {
+    fn default() -> Self {
+        Joints {
+            hip: 0.0,
+            knee: 0.0,
+            ankle: 0.0,
+        }
+    }
+}
+
+/// Kinematics of the model at one instant.
+#[derive(Debug, Clone, Copy)]
+struct Kinematics {
+    angle: [f64; 3],
+    omega: [f64; 3],
+    com: [f64; 2],
+    com_v: [f64; 2],
+    hip_vy: f64,
+    barbell_vy: Option<f64>,
+    phi_upper: f64,
+    finite: bool,
+    max_speed: f64,
+}
+
+/// The state of one rollout (what changes while it runs), over an immutable [`Model`].
+pub struct Rollout<'m> {
+    model: &'m Model,
+    /// The world being stepped (a clone of the model's).
+    pub world: World,
+    pipeline: PhysicsPipeline,
+    options: RolloutOptions,
+    /// Steps taken.
+    pub steps: usize,
+    /// Current time, s.
+    pub t: f64,
+    /// The record, one row per step.
+    pub record: Vec<Sample>,
+    kin: Kinematics,
+    start_com_y: f64,
+    toe_off: Option<usize>,
+    landing: Option<usize>,
+    outcome: Option<Outcome>,
+    limit_flags: u8,
+    constraint: ConstraintErrors,
+    slot_attached: bool,
+}
+
+/// What a finished rollout produced.
+#[derive(Debug, Clone)]
+pub struct RolloutResult {
+    /// How it ended.
+    pub outcome: Outcome,
+    /// The per-step record.
+    pub record: Vec<Sample>,
+    /// Index in `record` of the toe-off row.
+    pub toe_off: Option<usize>,
+    /// Index in `record` of the landing row.
+    pub landing: Option<usize>,
+    /// Anatomical limits broken during the push-off (SPEC 8.7), e.g. "knee > 180 deg".
+    pub limit_violations: Vec<String>,
+    /// Largest constraint errors.
+    pub constraint: ConstraintErrors,
+    /// Steps taken.
+    pub steps: usize,
+    /// Time step, s.
+    pub dt: f64,
+    /// Start of the push-off (end of the hold), s.
+    pub hold_s: f64,
+    /// Total mass, kg.
+    pub total_mass_kg: f64,
+    /// Gravity, m/s^2.
+    pub gravity_m_s2: f64,
+}
+
+impl<'m> Rollout<'m> {
+    /// A rollout at t = 0 on a fresh clone of the model's world.
+    pub fn new(model: &'m Model, options: RolloutOptions) -> Self {
+        let world = model.world.clone();
+        let capacity = match options.stop {
+            StopAt::ToeOff | StopAt::Landing | StopAt::End => model.max_steps + 1,
+        };
+        let mut r = Rollout {
+            model,
+            world,
+            pipeline: PhysicsPipeline::new(),
+            options,
+            steps: 0,
+            t: 0.0,
+            record: Vec::with_capacity(capacity),
+            kin: Kinematics {
+                angle: [0.0; 3],
+                omega: [0.0; 3],
+                com: [0.0; 2],
+                com_v: [0.0; 2],
+                hip_vy: 0.0,
+                barbell_vy: None,
+                phi_upper: 0.0,
+                finite: true,
+                max_speed: 0.0,
+            },
+            start_com_y: 0.0,
+            toe_off: None,
+            landing: None,
+            outcome: None,
+            limit_flags: 0,
+            constraint: ConstraintErrors::default(),
+            slot_attached: true,
+        };
+        r.kin = r.kinematics();
+        r.start_com_y = r.kin.com[1];
+        r
+    }
+
+    /// Row of the record at toe-off, once it happened.
+    pub fn toe_off_row(&self) -> Option<usize> {
+        self.toe_off
+    }
+
+    /// Removes the ground and the toe slot (for free-flight experiments).
+    pub fn detach_from_ground(&mut self) {
+        let h = &self.model.handles;
+        let w = &mut self.world;
+        w.colliders
+            .remove(h.ground_collider, &mut w.islands, &mut w.bodies, &mut w.soft_bodies, true);
+        w.impulse_joints.remove(h.toe_slot, true);
+        self.slot_attached = false;
+    }
+
+    /// Sets the same linear velocity and angular velocity on every body, as if the whole
+    /// model were thrown as one rigid body (angular velocity about the system COM).
+    pub fn throw(&mut self, v: Vector, omega: f64) {
+        let com = Vector::new(self.kin.com[0], self.kin.com[1]);
+        for (_, rb) in self.world.bodies.iter_mut() {
+            if rb.is_dynamic() {
+                let r = rb.center_of_mass() - com;
+                rb.set_linvel(v + Vector::new(-r.y, r.x) * omega, true);
+                rb.set_angvel(omega, true);
+            }
+        }
+        self.kin = self.kinematics();
+    }
+
+    fn kinematics(&self) -> Kinematics {
+        let h = &self.model.handles;
+        let b = &self.world.bodies;
+        let (foot, shanks, thighs, upper) = (&b[h.foot], &b[h.shanks], &b[h.thighs], &b[h.upper_body]);
+        let angle = joint_angles(
+            foot.rotation().angle(),
+            shanks.rotation().angle(),
+            thighs.rotation().angle(),
+            upper.rotation().angle(),
+        );
+        let omega = [
+            upper.angvel() - thighs.angvel(),
+            shanks.angvel() - thighs.angvel(),
+            shanks.angvel() - foot.angvel(),
+        ];
+        let mut m = 0.0;
+        let mut c = Vector::ZERO;
+        let mut v = Vector::ZERO;
+        let mut finite = true;
+        let mut max_speed: f64 = 0.0;
+        for (_, rb) in b.iter() {
+            if !rb.is_dynamic() {
+                continue;
+            }
+            let mi = rb.mass();
+            c += rb.center_of_mass() * mi;
+            v += rb.linvel() * mi;
+            m += mi;
+            let lv = rb.linvel();
+            finite &= lv.is_finite() && rb.angvel().is_finite() && rb.translation().is_finite();
+            max_speed = max_speed.max(lv.length());
+        }
+        let hip_world = upper.translation();
+        let barbell_vy = self
+            .model
+            .barbell_local
+            .map(|p| upper.velocity_at_point(upper.position() * p).y);
+        Kinematics {
+            angle: [angle.hip, angle.knee, angle.ankle],
+            omega,
+            com: [c.x / m, c.y / m],
+            com_v: [v.x / m, v.y / m],
+            hip_vy: upper.velocity_at_point(hip_world).y,
+            barbell_vy,
+            phi_upper: upper.rotation().angle(),
+            finite,
+            max_speed,
+        }
+    }
+
+    /// Holding torques of SPEC 7: the gravitational moments of everything above each joint
+    /// (inverse statics of the current posture), N m.
+    fn holding_torques(&self) -> [f64; 3] {
+        let h = &self.model.handles;
+        let b = &self.world.bodies;
+        let g = self.model.scene.gravity_m_s2;
+        let moment = |rb: &RigidBody, x: f64| rb.mass() * g * (rb.center_of_mass().x - x);
+        let (shanks, thighs, upper) = (&b[h.shanks], &b[h.thighs], &b[h.upper_body]);
+        let hip_x = upper.translation().x;
+        let knee_x = thighs.translation().x;
+        let ankle_x = shanks.translation().x;
+        let hip = moment(upper, hip_x);
+        let knee = -(moment(upper, knee_x) + moment(thighs, knee_x));
+        let ankle = moment(upper, ankle_x) + moment(thighs, ankle_x) + moment(shanks, ankle_x);
+        [hip, knee, ankle]
+    }
+
+    /// Vertical and horizontal ground reaction on the body, N: contact impulses on the foot
+    /// and toe colliders over the step, plus the toe slot's horizontal force.
+    fn ground_reaction(&self) -> (f64, f64) {
+        let w = &self.world;
+        let ground = self.model.handles.ground_collider;
+        let mut impulse = Vector::ZERO;
+        for pair in w.narrow_phase.contact_pairs_with(ground) {
+            // Force on the body side: the manifold normal points from collider1 outwards.
+            let sign = if pair.collider1 == ground { 1.0 } else { -1.0 };
+            for m in pair.solver_manifolds() {
+                let n = m.data.normal;
+                let tangent = Vector::new(-n.y, n.x);
+                for p in &m.points {
+                    impulse += (n * p.data.impulse + tangent * p.data.tangent_impulse.x) * sign;
+                }
+            }
+        }
+        let dt = self.model.params.dt;
+        let mut fx = impulse.x / dt;
+        if self.slot_attached {
+            if let Some(j) = w.impulse_joints.get(self.model.handles.toe_slot) {
+                // Joint impulses hold the last solver substep of the toe link, which gets
+                // the extra toe iterations: divide by that substep. The slot's locked axis is
+                // its frame's y, world +x.
+                let iterations = self.model.params.num_solver_iterations
+                    + self.model.scene.integration.toe_extra_iterations;
+                fx += j.impulses[1] / (dt / iterations as f64);
+            }
+        }
+        (fx, impulse.y / dt)
+    }
+
+    fn track_constraints(&mut self) {
+        let m = self.model;
+        let c = &mut self.constraint;
+        let b = &self.world.bodies;
+        let gaps = Joints::from_fn(|j| anchor_gap(b, m.main_joint_anchors.get(j)));
+        c.main_joint_gap_m.hip = c.main_joint_gap_m.hip.max(gaps.hip);
+        c.main_joint_gap_m.knee = c.main_joint_gap_m.knee.max(gaps.knee);
+        c.main_joint_gap_m.ankle = c.main_joint_gap_m.ankle.max(gaps.ankle);
+        for (i, a) in m.toe_joint_anchors.iter().enumerate() {
+            let gap = anchor_gap(b, a);
+            if i == 0 {
+                c.ball_gap_m = c.ball_gap_m.max(gap);
+            } else {
+                c.toe_gap_m = c.toe_gap_m.max(gap);
+            }
+            let bend = wrap_angle(b[a.body2].rotation().angle() - b[a.body1].rotation().angle());
+            c.toe_bend_rad = c.toe_bend_rad.max(bend.abs());
+        }
+    }
+
+    /// Advances one time step. Returns false when the rollout has ended.
+    pub fn step(&mut self) -> bool {
+        if self.outcome.is_some() {
+            return false;
+        }
+        let model = self.model;
+        let scene = &model.scene;
+        let t0 = self.t;
+        // Torques from the state at the start of the step.
+        let (act, torque) = match self.options.drive {
+            Drive::Passive => ([0.0; 3], [0.0; 3]),
+            Drive::Model if t0 < scene.hold_s - 1e-12 => ([0.0; 3], self.holding_torques()),
+            Drive::Model => {
+                let g = &model.generators;
+                let mut act = [0.0; 3];
+                let mut torque = [0.0; 3];
+                for (i, j) in Joint::ALL.into_iter().enumerate() {
+                    act[i] = g.activation(j, t0);
+                    torque[i] = g.torque(j, act[i], self.kin.angle[i], self.kin.omega[i]);
+                }
+                (act, torque)
+            }
+        };
+        let h = &model.handles;
+        let [t_hip, t_knee, t_ankle] = torque;
+        {
+            let b = &mut self.world.bodies;
+            b[h.upper_body].reset_torques(true);
+            b[h.upper_body].add_torque(t_hip, true);
+            b[h.thighs].reset_torques(true);
+            b[h.thighs].add_torque(-t_hip - t_knee, true);
+            b[h.shanks].reset_torques(true);
+            b[h.shanks].add_torque(t_knee + t_ankle, true);
+            b[h.foot].reset_torques(true);
+            b[h.foot].add_torque(-t_ankle, true);
+        }
+        let w = &mut self.world;
+        self.pipeline.step(
+            model.gravity,
+            &model.params,
+            &mut w.islands,
+            &mut w.broad_phase,
+            &mut w.narrow_phase,
+            &mut w.bodies,
+            &mut w.colliders,
+            &mut w.impulse_joints,
+            &mut w.multibody_joints,
+            &mut w.soft_bodies,
+            &mut w.ccd,
+            &(),
+            &(),
+        );
+        self.steps += 1;
+        self.t = self.steps as f64 * model.params.dt;
+        let (grf_x, grf_y) = self.ground_reaction();
+        self.kin = self.kinematics();
+        let k = self.kin;
+        if !k.finite || !grf_y.is_finite() || k.max_speed > 100.0 {
+            self.outcome = Some(Outcome::Diverged);
+            return false;
+        }
+        self.track_constraints();
+        self.record.push(Sample {
+            t: self.t,
+            angle: k.angle,
+            omega: k.omega,
+            act,
+            torque,
+            power: [torque[0] * k.omega[0], torque[1] * k.omega[1], torque[2] * k.omega[2]],
+            grf_x,
+            grf_y,
+            com: k.com,
+            com_v: k.com_v,
+            hip_vy: k.hip_vy,
+            barbell_vy: k.barbell_vy,
+            global_power: grf_y * k.com_v[1],
+        });
+        let row = self.record.len() - 1;
+        let pushing = self.t >= scene.hold_s - 1e-12;
+        match self.toe_off {
+            None => {
+                if pushing {
+                    self.flag_limits();
+                }
+                let upright = k.phi_upper > 0.0 && k.phi_upper < PI;
+                if k.com[1] < 0.5 * self.start_com_y || !upright {
+                    self.outcome = Some(Outcome::Fell);
+                    return false;
+                }
+                if pushing && t0 >= scene.hold_s - 1e-12 && grf_y < scene.toe_off_threshold_n {
+                    self.toe_off = Some(row);
+                    self.release_toe_slot();
+                    if self.options.stop == StopAt::ToeOff {
+                        self.outcome = Some(Outcome::Jumped);
+                        return false;
+                    }
+                }
+            }
+            Some(to) => {
+                let flying = self.t - self.record[to].t;
+                if self.landing.is_none()
+                    && flying > 0.02
+                    && k.com_v[1] < 0.0
+                    && grf_y > scene.toe_off_threshold_n
+                {
+                    self.landing = Some(row);
+                    if self.options.stop == StopAt::Landing {
+                        self.outcome = Some(Outcome::Jumped);
+                        return false;
+                    }
+                }
+            }
+        }
+        if self.steps >= model.max_steps {
+            self.outcome = Some(if self.toe_off.is_some() {
+                Outcome::Jumped
+            } else {
+                Outcome::NoTakeoff
+            });
+            return false;
+        }
+        true
+    }
+
+    fn flag_limits(&mut self) {
+        let a = self.kin.angle;
+        if a[0] > PI {
+            self.limit_flags |= HIP_OVER_PI;
+        }
+        if a[1] > PI {
+            self.limit_flags |= KNEE_OVER_PI;
+        }
+        if a[2] < -ANKLE_LIMIT_RAD {
+            self.limit_flags |= ANKLE_BELOW;
+        }
+        if a[2] > ANKLE_LIMIT_RAD {
+            self.limit_flags |= ANKLE_ABOVE;
+        }
+    }
+
+    /// Toe-off: releases the toe slot and gives hip, knee and ankle their anatomical range
+    /// (SPEC 8.7) as physical joint limits for the flight, widened to the toe-off angle where
+    /// the push-off already went past it, so that the limit never yanks the model.
+    fn release_toe_slot(&mut self) {
+        let h = &self.model.handles;
+        let joints = &mut self.world.impulse_joints;
+        if let Some(j) = joints.get_mut(h.toe_slot, true) {
+            j.data.set_enabled(false);
+        }
+        self.slot_attached = false;
+        let [hip, knee, ankle] = self.kin.angle;
+        // Relative angles body2 - body1 of each revolute joint (see `model`).
+        let limits = [
+            (h.hip, [(hip - PI).min(-2.5), (hip - PI).max(0.0)]),
+            (h.knee, [(PI - knee).min(0.0), (PI - knee).max(2.5)]),
+            (
+                h.ankle,
+                [
+                    (ankle + FRAC_PI_2).min(FRAC_PI_2 - ANKLE_LIMIT_RAD),
+                    (ankle + FRAC_PI_2).max(FRAC_PI_2 + ANKLE_LIMIT_RAD),
+                ],
+            ),
+        ];
+        for (handle, range) in limits {
+            if let Some(j) = joints.get_mut(handle, true) {
+                j.data.set_limits(JointAxis::AngX, range);
+            }
+        }
+    }
+
+    /// Steps until the rollout ends and returns its result.
+    pub fn run(mut self) -> RolloutResult {
+        while self.step() {}
+        self.finish()
+    }
+
+    /// The result so far (ends the rollout).
+    pub fn finish(self) -> RolloutResult {
+        let mut limit_violations = Vec::new();
+        for (bit, text) in [
+            (HIP_OVER_PI, "hip > 180 deg"),
+            (KNEE_OVER_PI, "knee > 180 deg"),
+            (ANKLE_BELOW, "ankle < -40 deg"),
+            (ANKLE_ABOVE, "ankle > 40 deg"),
+        ] {
+            if self.limit_flags & bit != 0 {
+                limit_violations.push(text.to_string());
+            }
+        }
+        let scene = &self.model.scene;
+        RolloutResult {
+            outcome: self.outcome.unwrap_or(if self.toe_off.is_some() {
+                Outcome::Jumped
+            } else {
+                Outcome::NoTakeoff
+            }),
+            record: self.record,
+            toe_off: self.toe_off,
+            landing: self.landing,
+            limit_violations,
+            constraint: self.constraint,
+            steps: self.steps,
+            dt: self.model.params.dt,
+            hold_s: scene.hold_s,
+            total_mass_kg: self.model.total_mass_kg,
+            gravity_m_s2: scene.gravity_m_s2,
+        }
+    }
+}
+
+/// Distance between a joint's two anchors in the world, m.
+fn anchor_gap(b: &RigidBodySet, a: &JointAnchors) -> f64 {
+    let p1 = b[a.body1].position() * a.anchor1;
+    let p2 = b[a.body2].position() * a.anchor2;
+    (p1 - p2).length()
+}
+
+/// Runs one rollout of a model.
+pub fn simulate(model: &Model, options: RolloutOptions) -> RolloutResult {
+    Rollout::new(model, options).run()
+}

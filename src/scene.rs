@@ -1,0 +1,911 @@
+//! Scene files: the RON description of a subject and a condition, parsed, merged and validated.
+//!
+//! A scene file (`scenes/sj_bw.ron`) describes one condition (barbell, start posture, torque
+//! model, activation timings, contact, integration, measured targets) and refers to a subject
+//! file (`scenes/subject_athlete.ron`: segments, foot, toe, torque generators) by a path
+//! relative to the scene file, or holds the subject inline. [`load_scene`] reads both, applies
+//! command-line overrides ([`Override`]) and validates every value, so that everything
+//! downstream can trust a [`Scene`]. All quantities are SI (m, kg, s, rad, N, N m).
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+
+/// A value for each of the three actuated joints.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Joints<T> {
+    /// Hip (extensors).
+    pub hip: T,
+    /// Knee (extensors).
+    pub knee: T,
+    /// Ankle (plantar flexors).
+    pub ankle: T,
+}
+
+impl<T> Joints<T> {
+    /// The three values in the order hip, knee, ankle.
+    pub fn as_array(&self) -> [&T; 3] {
+        [&self.hip, &self.knee, &self.ankle]
+    }
+    /// Builds from a function of the joint.
+    pub fn from_fn(mut f: impl FnMut(Joint) -> T) -> Self {
+        Joints {
+            hip: f(Joint::Hip),
+            knee: f(Joint::Knee),
+            ankle: f(Joint::Ankle),
+        }
+    }
+    /// The value for one joint.
+    pub fn get(&self, j: Joint) -> &T {
+        match j {
+            Joint::Hip => &self.hip,
+            Joint::Knee => &self.knee,
+            Joint::Ankle => &self.ankle,
+        }
+    }
+}
+
+/// One of the three actuated joints.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Joint {
+    /// Hip.
+    Hip,
+    /// Knee.
+    Knee,
+    /// Ankle.
+    Ankle,
+}
+
+impl Joint {
+    /// Hip, knee, ankle.
+    pub const ALL: [Joint; 3] = [Joint::Hip, Joint::Knee, Joint::Ankle];
+    /// Lower-case name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Joint::Hip => "hip",
+            Joint::Knee => "knee",
+            Joint::Ankle => "ankle",
+        }
+    }
+}
+
+/// A long rigid segment (upper body, thighs, shanks).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Segment {
+    /// Length between its two joint centres (upper body: hip to vertex).
+    pub length_m: f64,
+    /// Mass (both legs lumped for thighs and shanks).
+    pub mass_kg: f64,
+    /// Distance of the centre of mass from the segment's lower joint (hip for the upper body,
+    /// knee for the thighs, ankle for the shanks), along the segment axis.
+    pub com_from_lower_joint_m: f64,
+    /// Moment of inertia about the centre of mass.
+    pub inertia_kg_m2: f64,
+}
+
+/// The rigid foot polygon (heel to ball), in its own frame: heel at (0, 0), sole along +x.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Foot {
+    /// Heel to ball of the foot along the sole.
+    pub sole_length_m: f64,
+    /// Mass of the foot polygon (both feet with shoes).
+    pub mass_kg: f64,
+    /// Moment of inertia about its centre of mass.
+    pub inertia_kg_m2: f64,
+    /// Ankle joint centre in the foot frame.
+    pub ankle: [f64; 2],
+    /// Centre of mass in the foot frame.
+    pub com: [f64; 2],
+    /// Contact outline of the shoe (convex, counter-clockwise) in the foot frame; it must
+    /// contain the sole line from (0, 0) to (sole_length_m, 0) and nothing below it.
+    pub outline: Vec<[f64; 2]>,
+}
+
+/// The flexible toe ("flexbeam"): a chain of rigid links from the ball to the shoe tip.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Toe {
+    /// Number of links.
+    pub links: usize,
+    /// Length of one link.
+    pub link_length_m: f64,
+    /// Mass of one link.
+    pub link_mass_kg: f64,
+    /// Moment of inertia of one link about its centre of mass.
+    pub link_inertia_kg_m2: f64,
+    /// Thickness of a link's contact box (it lies on the sole line, above it).
+    pub link_thickness_m: f64,
+    /// Rotational stiffness of every toe joint, N m/rad.
+    pub stiffness_nm_per_rad: f64,
+    /// Rotational damping of every toe joint, N m s/rad.
+    pub damping_nms_per_rad: f64,
+}
+
+/// Model A torque generator of one leg (SPEC 6.4): concentric hyperbola times a quadratic
+/// torque-angle factor.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelAParams {
+    /// Curvature of the torque-angle parabola, 1/rad^2.
+    pub k2: f64,
+    /// Optimal joint angle, rad (SPEC 1 conventions).
+    pub theta_opt: f64,
+    /// Isometric torque, N m.
+    pub t0: f64,
+    /// Concentric asymptote, rad/s.
+    pub omega_c: f64,
+    /// Velocity of zero torque, rad/s.
+    pub omega_max: f64,
+}
+
+/// Model B torque generator of one leg (SPEC 6.4): Yeadon's 4-parameter torque-velocity
+/// function, differential activation and a quadratic torque-angle factor.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelBParams {
+    /// Lowest differential activation (eccentric side).
+    pub a_min: f64,
+    /// Centre of the differential-activation sigmoid, rad/s.
+    pub omega_1: f64,
+    /// Width of the sigmoid, rad/s.
+    pub m: f64,
+    /// Curvature of the torque-angle parabola, 1/rad^2.
+    pub k2: f64,
+    /// Optimal joint angle, rad.
+    pub theta_opt: f64,
+    /// Isometric torque, N m.
+    pub t0: f64,
+    /// Maximal eccentric torque, N m.
+    pub tmax: f64,
+    /// Concentric asymptote, rad/s.
+    pub omega_c: f64,
+    /// Velocity of zero torque, rad/s.
+    pub omega_max: f64,
+}
+
+/// The torque generators of a subject (one leg; doubled in the model).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Generators {
+    /// Model A parameters.
+    pub model_a: Joints<ModelAParams>,
+    /// Model B parameters.
+    pub model_b: Joints<ModelBParams>,
+    /// Strength factors S (SPEC 6.5).
+    pub strength: Joints<f64>,
+    /// Ratio k of eccentric to concentric slope at omega = 0 (SPEC 6.2).
+    pub eccentric_slope_ratio: f64,
+    /// Legs lumped into one model leg (2 in SPEC 6.1).
+    pub legs: f64,
+}
+
+/// A subject: body segments, foot, toe and torque generators.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Subject {
+    /// Who this is.
+    pub name: String,
+    /// Head, trunk and arms, hip to vertex.
+    pub upper_body: Segment,
+    /// Both thighs, knee to hip.
+    pub thighs: Segment,
+    /// Both shanks, ankle to knee.
+    pub shanks: Segment,
+    /// Both feet with shoes, heel to ball.
+    pub foot: Foot,
+    /// The toes, ball to shoe tip.
+    pub toe: Toe,
+    /// Torque generators.
+    pub generators: Generators,
+}
+
+/// Where a scene's subject comes from.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum SubjectSource {
+    /// A subject file, relative to the scene file.
+    File(String),
+    /// The subject written out in the scene.
+    Inline(Box<Subject>),
+}
+
+/// A barbell on the shoulders, rigidly attached to the upper body.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Barbell {
+    /// Extra load (bar plus plates).
+    pub mass_kg: f64,
+    /// Moment of inertia about its own centre of mass.
+    pub inertia_kg_m2: f64,
+    /// Position of its centre of mass on the upper-body axis, measured from the hip.
+    pub distance_from_hip_m: f64,
+}
+
+impl Barbell {
+    /// The barbell of SPEC 4 and 15 for an extra load (kg): a bar alone under 20 kg, then a
+    /// 20 kg bar plus plates whose radius grows linearly from 0.08 m (5 kg) to 0.17 m (30 kg).
+    /// Returns `None` for no load.
+    pub fn for_load(load_kg: f64, distance_from_hip_m: f64) -> Option<Barbell> {
+        if load_kg <= 0.0 {
+            return None;
+        }
+        const BAR_MASS: f64 = 20.0;
+        const BAR_RADIUS: f64 = 0.025;
+        let inertia = if load_kg < BAR_MASS {
+            0.5 * load_kg * BAR_RADIUS * BAR_RADIUS
+        } else {
+            let plates = load_kg - BAR_MASS;
+            let s = ((plates - 5.0) / 25.0).clamp(0.0, 1.0);
+            let r = 0.08 + s * (0.17 - 0.08);
+            0.5 * BAR_MASS * BAR_RADIUS * BAR_RADIUS + 0.5 * plates * r * r
+        };
+        Some(Barbell {
+            mass_kg: load_kg,
+            inertia_kg_m2: inertia,
+            distance_from_hip_m,
+        })
+    }
+}
+
+/// Which torque-generator model drives the joints.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum TorqueModel {
+    /// 5-parameter concentric model (SPEC 6.4, Model A).
+    A,
+    /// 9-parameter model with eccentric branch and differential activation (Model B).
+    B,
+}
+
+/// Origin of the activation clock (SPEC 7).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum ActivationClock {
+    /// The clock starts at t = 0 (the original runs): part of each ramp is spent in the hold.
+    Start,
+    /// The clock starts at the end of the hold.
+    Release,
+}
+
+impl ActivationClock {
+    /// Lower-case name used in outputs.
+    pub fn name(self) -> &'static str {
+        match self {
+            ActivationClock::Start => "start",
+            ActivationClock::Release => "release",
+        }
+    }
+}
+
+/// Activation timing of one generator (SPEC 7).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Ramp {
+    /// Rise time of the quintic ramp, s.
+    pub ramp_s: f64,
+    /// Onset delay, s.
+    pub onset_s: f64,
+    /// Initial activation level a0 (0..1).
+    pub initial: f64,
+}
+
+/// Activation of the three generators.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ActivationSettings {
+    /// Clock origin.
+    pub clock: ActivationClock,
+    /// Per-joint ramps.
+    pub timing: Joints<Ramp>,
+}
+
+/// A contact-compliance model of the foot-ground interface (SPEC 3).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum ContactModel {
+    /// As close to rigid contact as rapier allows stably: stiff contact constraints and a
+    /// small allowed penetration.
+    Rigid,
+    /// rapier's own default contact softness.
+    RapierDefault,
+    /// rapier's contact softness set from a natural frequency (Hz) and damping ratio.
+    Soft {
+        /// Natural frequency of the contact constraint, Hz.
+        natural_frequency_hz: f64,
+        /// Damping ratio (1 = critical).
+        damping_ratio: f64,
+    },
+}
+
+/// The integrator's settings.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Integration {
+    /// Fixed time step, s.
+    pub dt_s: f64,
+    /// rapier substeps (solver iterations) per step.
+    pub solver_iterations: usize,
+    /// Extra solver iterations for the light toe links only.
+    pub toe_extra_iterations: usize,
+    /// Simulated time at which a rollout ends, s.
+    pub end_s: f64,
+    /// Penetration the contact solver leaves uncorrected, m (rapier's
+    /// `normalized_allowed_linear_error`; rapier's own default is 0.005 m).
+    pub allowed_penetration_m: f64,
+}
+
+/// The athlete's measured toe-off values for this condition (SPEC 9), where known.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Targets {
+    /// COM vertical velocity at toe-off, m/s.
+    pub com_vy_m_s: Option<f64>,
+    /// Jump height from that velocity, m.
+    pub jump_height_m: Option<f64>,
+    /// Peak vertical GRF, N.
+    pub peak_grf_n: Option<f64>,
+    /// Time of the peak GRF before toe-off, s.
+    pub peak_grf_before_toe_off_s: Option<f64>,
+    /// Propulsive phase, s.
+    pub propulsive_s: Option<f64>,
+    /// Flight time, s.
+    pub flight_s: Option<f64>,
+    /// Hip angle at toe-off, deg.
+    pub hip_angle_deg: Option<f64>,
+    /// Knee angle at toe-off, deg.
+    pub knee_angle_deg: Option<f64>,
+    /// Ankle angle at toe-off, deg.
+    pub ankle_angle_deg: Option<f64>,
+    /// Hip vertical velocity at toe-off, m/s.
+    pub hip_vy_m_s: Option<f64>,
+    /// Barbell vertical velocity at toe-off, m/s.
+    pub barbell_vy_m_s: Option<f64>,
+}
+
+/// A scene, generic in how its subject is held: [`SceneFile`] as written on disk (a subject
+/// source), [`Scene`] once loaded (the subject itself).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneOf<S> {
+    /// Name of the condition, e.g. "SJbw".
+    pub name: String,
+    /// The subject.
+    pub subject: S,
+    /// Barbell, or `None` for body weight only.
+    pub barbell: Option<Barbell>,
+    /// Start posture (hip, knee, ankle angles, rad), soles flat on the ground.
+    pub start_posture: Joints<f64>,
+    /// Which torque model drives the joints.
+    pub torque_model: TorqueModel,
+    /// Activation of the generators.
+    pub activation: ActivationSettings,
+    /// Duration of the static hold at the start, s.
+    pub hold_s: f64,
+    /// Name of the contact setting in use (a key of `contact_settings`).
+    pub contact: String,
+    /// Named contact settings this scene offers.
+    pub contact_settings: BTreeMap<String, ContactModel>,
+    /// Coefficient of friction of the foot, toe and plate.
+    pub friction: f64,
+    /// Vertical GRF below which the foot has left the plate, N.
+    pub toe_off_threshold_n: f64,
+    /// Gravitational acceleration, m/s^2 (downwards).
+    pub gravity_m_s2: f64,
+    /// Integrator settings.
+    pub integration: Integration,
+    /// The athlete's measured values.
+    pub targets: Targets,
+}
+
+/// A scene as written on disk.
+pub type SceneFile = SceneOf<SubjectSource>;
+/// A loaded, validated scene with its subject resolved.
+pub type Scene = SceneOf<Subject>;
+
+impl Scene {
+    /// The contact model in use.
+    pub fn contact_model(&self) -> ContactModel {
+        // Validation guarantees the key exists.
+        self.contact_settings
+            .get(&self.contact)
+            .copied()
+            .unwrap_or(ContactModel::RapierDefault)
+    }
+
+    /// Total mass of the model (body and barbell), kg.
+    pub fn total_mass_kg(&self) -> f64 {
+        let s = &self.subject;
+        s.upper_body.mass_kg
+            + s.thighs.mass_kg
+            + s.shanks.mass_kg
+            + s.foot.mass_kg
+            + s.toe.links as f64 * s.toe.link_mass_kg
+            + self.barbell.map_or(0.0, |b| b.mass_kg)
+    }
+}
+
+/// A command-line change to a loaded scene.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Override {
+    /// `--dt`: the time step, s.
+    Dt(f64),
+    /// `--model`: the torque model.
+    Model(TorqueModel),
+    /// `--load`: the extra barbell load per SPEC 4 and 15, kg (0 = none).
+    Load(f64),
+    /// `--contact`: the name of a contact setting.
+    Contact(String),
+    /// `--set PATH=VALUE`: a dotted path into the scene and a RON value.
+    Set(String),
+}
+
+/// Default position of a barbell on the upper-body axis when `--load` adds one to a scene
+/// that has none (SPEC 4).
+pub const DEFAULT_BARBELL_DISTANCE_M: f64 = 0.60;
+
+fn read(path: &Path) -> Result<String> {
+    std::fs::read_to_string(path).map_err(|source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
+fn parse<T: serde::de::DeserializeOwned>(path: &Path, text: &str) -> Result<T> {
+    ron::from_str(text).map_err(|e| Error::Parse {
+        path: path.to_path_buf(),
+        line: e.span.start.line,
+        col: e.span.start.col,
+        message: e.code.to_string(),
+    })
+}
+
+/// Parses a scene from RON text; `path` names it in errors and anchors a subject file.
+pub fn parse_scene(path: &Path, text: &str, overrides: &[Override]) -> Result<Scene> {
+    let file: SceneFile = parse(path, text)?;
+    let (subject, subject_path) = match file.subject.clone() {
+        SubjectSource::Inline(s) => (*s, path.to_path_buf()),
+        SubjectSource::File(rel) => {
+            let p = path.parent().unwrap_or(Path::new(".")).join(rel);
+            let text = read(&p)?;
+            let s: Subject = parse(&p, &text)?;
+            (s, p)
+        }
+    };
+    validate_subject(&subject).map_err(|(field, message)| Error::Invalid {
+        path: subject_path.clone(),
+        field: format!("subject.{field}"),
+        message,
+    })?;
+    let mut scene = Scene {
+        name: file.name,
+        subject,
+        barbell: file.barbell,
+        start_posture: file.start_posture,
+        torque_model: file.torque_model,
+        activation: file.activation,
+        hold_s: file.hold_s,
+        contact: file.contact,
+        contact_settings: file.contact_settings,
+        friction: file.friction,
+        toe_off_threshold_n: file.toe_off_threshold_n,
+        gravity_m_s2: file.gravity_m_s2,
+        integration: file.integration,
+        targets: file.targets,
+    };
+    // Validate what the file says before overrides, so that errors name the file.
+    validate(&scene).map_err(|(field, message)| Error::Invalid {
+        path: path.to_path_buf(),
+        field,
+        message,
+    })?;
+    if overrides.is_empty() {
+        return Ok(scene);
+    }
+    for o in overrides {
+        apply_override(&mut scene, o)?;
+    }
+    validate(&scene).map_err(|(field, message)| Error::Override {
+        what: format!("{} (after overrides)", path.display()),
+        message: format!("{field}: {message}"),
+    })?;
+    Ok(scene)
+}
+
+/// Reads, merges, overrides and validates a scene file.
+pub fn load_scene(path: &Path, overrides: &[Override]) -> Result<Scene> {
+    let text = read(path)?;
+    parse_scene(path, &text, overrides)
+}
+
+fn apply_override(scene: &mut Scene, o: &Override) -> Result<()> {
+    match o {
+        Override::Dt(dt) => scene.integration.dt_s = *dt,
+        Override::Model(m) => scene.torque_model = *m,
+        Override::Load(kg) => {
+            if !kg.is_finite() || *kg < 0.0 {
+                return Err(Error::Override {
+                    what: format!("--load {kg}"),
+                    message: "the load must be a finite number of kg >= 0".into(),
+                });
+            }
+            let d = scene
+                .barbell
+                .map_or(DEFAULT_BARBELL_DISTANCE_M, |b| b.distance_from_hip_m);
+            scene.barbell = Barbell::for_load(*kg, d);
+        }
+        Override::Contact(name) => {
+            if !scene.contact_settings.contains_key(name) {
+                return Err(Error::Override {
+                    what: format!("--contact {name}"),
+                    message: format!(
+                        "no contact setting of that name; this scene has: {}",
+                        scene
+                            .contact_settings
+                            .keys()
+                            .cloned()
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ),
+                });
+            }
+            scene.contact = name.clone();
+        }
+        Override::Set(expr) => set_path(scene, expr)?,
+    }
+    Ok(())
+}
+
+/// Applies `PATH=VALUE`: a dotted path into the scene (`integration.dt_s`,
+/// `subject.thighs.mass_kg`, `activation.timing.hip.ramp_s`, `contact_settings.soft`) and a
+/// value in RON syntax (`0.0005`, `Some((mass_kg: 30.0, ...))`, `Soft(natural_frequency_hz:
+/// 20.0, damping_ratio: 1.0)`).
+fn set_path(scene: &mut Scene, expr: &str) -> Result<()> {
+    let err = |message: String| Error::Override {
+        what: format!("--set {expr}"),
+        message,
+    };
+    let (path, value) = expr
+        .split_once('=')
+        .ok_or_else(|| err("expected PATH=VALUE".into()))?;
+    let path = path.trim();
+    let keys: Vec<&str> = path.split('.').collect();
+    if keys.iter().any(|k| k.is_empty()) {
+        return Err(err("empty component in the path".into()));
+    }
+    // Work on a JSON value of the scene (lossless for f64 and enum tags): navigate by field
+    // names, replace, and read it back typed, so serde checks types and variants as for a file.
+    let mut root = serde_json::to_value(&*scene).map_err(|e| err(e.to_string()))?;
+    let new = ron_value_to_json(value.trim())
+        .map_err(|m| err(format!("value `{}`: {m}", value.trim())))?;
+    let mut slot = &mut root;
+    for (i, key) in keys.iter().enumerate() {
+        let here = if i == 0 {
+            "the scene".to_string()
+        } else {
+            format!("`{}`", keys[..i].join("."))
+        };
+        let map = match slot {
+            serde_json::Value::Object(m) => m,
+            _ => return Err(err(format!("{here} has no fields"))),
+        };
+        slot = map
+            .get_mut(*key)
+            .ok_or_else(|| err(format!("no field `{key}` in {here}")))?;
+    }
+    *slot = new;
+    *scene = serde_json::from_value(root).map_err(|e| err(e.to_string()))?;
+    Ok(())
+}
+
+/// Reads a RON value into JSON. RON's self-describing parse drops enum variant names, so a
+/// bare `Name` (unit variant) or `Name(...)` (struct variant) at the top is handled here;
+/// `Some(..)`, `None`, numbers, strings, lists, maps and plain structs go through RON.
+fn ron_value_to_json(text: &str) -> std::result::Result<serde_json::Value, String> {
+    let is_ident = |s: &str| {
+        s.chars().next().is_some_and(|c| c.is_ascii_uppercase())
+            && s.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
+    };
+    let parse = |t: &str| {
+        ron::from_str::<serde_json::Value>(t).map_err(|e| format!("{} (column {})", e.code, e.span.start.col))
+    };
+    if is_ident(text) && text != "None" {
+        return Ok(serde_json::Value::String(text.to_string()));
+    }
+    if let Some(open) = text.find('(') {
+        let name = text[..open].trim();
+        if is_ident(name) && name != "Some" && text.ends_with(')') {
+            let inner = parse(&text[open..])?;
+            let mut m = serde_json::Map::new();
+            m.insert(name.to_string(), inner);
+            return Ok(serde_json::Value::Object(m));
+        }
+    }
+    parse(text)
+}
+
+type Invalid = (String, String);
+
+fn finite_positive(field: &str, v: f64) -> std::result::Result<(), Invalid> {
+    if !v.is_finite() {
+        return Err((field.into(), format!("must be a finite number, got {v}")));
+    }
+    if v <= 0.0 {
+        return Err((field.into(), format!("must be > 0, got {v}")));
+    }
+    Ok(())
+}
+
+fn finite(field: &str, v: f64) -> std::result::Result<(), Invalid> {
+    if !v.is_finite() {
+        return Err((field.into(), format!("must be a finite number, got {v}")));
+    }
+    Ok(())
+}
+
+fn in_range(field: &str, v: f64, lo: f64, hi: f64) -> std::result::Result<(), Invalid> {
+    finite(field, v)?;
+    if v < lo || v > hi {
+        return Err((field.into(), format!("must lie in [{lo}, {hi}], got {v}")));
+    }
+    Ok(())
+}
+
+fn validate_segment(name: &str, s: &Segment) -> std::result::Result<(), Invalid> {
+    finite_positive(&format!("{name}.length_m"), s.length_m)?;
+    finite_positive(&format!("{name}.mass_kg"), s.mass_kg)?;
+    finite_positive(&format!("{name}.inertia_kg_m2"), s.inertia_kg_m2)?;
+    in_range(
+        &format!("{name}.com_from_lower_joint_m"),
+        s.com_from_lower_joint_m,
+        0.0,
+        s.length_m,
+    )
+}
+
+/// Checks a subject's values; the error is (dotted field path, message).
+pub fn validate_subject(s: &Subject) -> std::result::Result<(), Invalid> {
+    validate_segment("upper_body", &s.upper_body)?;
+    validate_segment("thighs", &s.thighs)?;
+    validate_segment("shanks", &s.shanks)?;
+    let f = &s.foot;
+    finite_positive("foot.sole_length_m", f.sole_length_m)?;
+    finite_positive("foot.mass_kg", f.mass_kg)?;
+    finite_positive("foot.inertia_kg_m2", f.inertia_kg_m2)?;
+    for (i, v) in f.ankle.iter().chain(f.com.iter()).enumerate() {
+        finite(if i < 2 { "foot.ankle" } else { "foot.com" }, *v)?;
+    }
+    if f.ankle[1] <= 0.0 {
+        return Err(("foot.ankle".into(), "the ankle must lie above the sole".into()));
+    }
+    validate_outline(f)?;
+    let t = &s.toe;
+    if t.links == 0 || t.links > 20 {
+        return Err((
+            "toe.links".into(),
+            format!("must be 1 to 20, got {}", t.links),
+        ));
+    }
+    finite_positive("toe.link_length_m", t.link_length_m)?;
+    finite_positive("toe.link_mass_kg", t.link_mass_kg)?;
+    finite_positive("toe.link_inertia_kg_m2", t.link_inertia_kg_m2)?;
+    finite_positive("toe.link_thickness_m", t.link_thickness_m)?;
+    finite_positive("toe.stiffness_nm_per_rad", t.stiffness_nm_per_rad)?;
+    in_range("toe.damping_nms_per_rad", t.damping_nms_per_rad, 0.0, f64::MAX)?;
+    let g = &s.generators;
+    for j in Joint::ALL {
+        let n = j.name();
+        let a = g.model_a.get(j);
+        in_range(&format!("generators.model_a.{n}.k2"), a.k2, 0.0, f64::MAX)?;
+        finite(&format!("generators.model_a.{n}.theta_opt"), a.theta_opt)?;
+        finite_positive(&format!("generators.model_a.{n}.t0"), a.t0)?;
+        finite_positive(&format!("generators.model_a.{n}.omega_c"), a.omega_c)?;
+        finite_positive(&format!("generators.model_a.{n}.omega_max"), a.omega_max)?;
+        let b = g.model_b.get(j);
+        let p = format!("generators.model_b.{n}");
+        in_range(&format!("{p}.a_min"), b.a_min, -1.0, 1.0)?;
+        finite(&format!("{p}.omega_1"), b.omega_1)?;
+        finite_positive(&format!("{p}.m"), b.m)?;
+        in_range(&format!("{p}.k2"), b.k2, 0.0, f64::MAX)?;
+        finite(&format!("{p}.theta_opt"), b.theta_opt)?;
+        finite_positive(&format!("{p}.t0"), b.t0)?;
+        finite_positive(&format!("{p}.tmax"), b.tmax)?;
+        if b.tmax < b.t0 {
+            return Err((
+                format!("{p}.tmax"),
+                format!("must be >= t0 ({}), got {}", b.t0, b.tmax),
+            ));
+        }
+        finite_positive(&format!("{p}.omega_c"), b.omega_c)?;
+        finite_positive(&format!("{p}.omega_max"), b.omega_max)?;
+        finite_positive(&format!("generators.strength.{n}"), *g.strength.get(j))?;
+    }
+    finite_positive(
+        "generators.eccentric_slope_ratio",
+        g.eccentric_slope_ratio,
+    )?;
+    finite_positive("generators.legs", g.legs)?;
+    Ok(())
+}
+
+fn validate_outline(f: &Foot) -> std::result::Result<(), Invalid> {
+    let o = &f.outline;
+    let field = "foot.outline";
+    if o.len() < 3 {
+        return Err((field.into(), "needs at least 3 points".into()));
+    }
+    for p in o {
+        finite(field, p[0])?;
+        finite(field, p[1])?;
+        if p[1] < -1e-12 {
+            return Err((
+                field.into(),
+                format!("point ({}, {}) lies below the sole line y = 0", p[0], p[1]),
+            ));
+        }
+    }
+    let has = |x: f64| o.iter().any(|p| (p[0] - x).abs() < 1e-9 && p[1].abs() < 1e-9);
+    if !has(0.0) || !has(f.sole_length_m) {
+        return Err((
+            field.into(),
+            format!(
+                "must contain the heel (0, 0) and the ball ({}, 0)",
+                f.sole_length_m
+            ),
+        ));
+    }
+    let n = o.len();
+    for i in 0..n {
+        let (a, b, c) = (o[i], o[(i + 1) % n], o[(i + 2) % n]);
+        let cross = (b[0] - a[0]) * (c[1] - b[1]) - (b[1] - a[1]) * (c[0] - b[0]);
+        if cross <= 0.0 {
+            return Err((
+                field.into(),
+                format!(
+                    "must be convex and counter-clockwise; it turns the wrong way at point {} ({}, {})",
+                    (i + 1) % n,
+                    b[0],
+                    b[1]
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Anatomical range of the start posture (rad): hip and knee in (0, pi], ankle within
+/// +-40 deg (SPEC 8.7).
+pub const ANKLE_LIMIT_RAD: f64 = 40.0 * std::f64::consts::PI / 180.0;
+
+/// Checks a scene's condition values; the error is (dotted field path, message).
+pub fn validate(s: &Scene) -> std::result::Result<(), Invalid> {
+    use std::f64::consts::PI;
+    if let Some(b) = &s.barbell {
+        finite_positive("barbell.mass_kg", b.mass_kg)?;
+        in_range("barbell.inertia_kg_m2", b.inertia_kg_m2, 0.0, f64::MAX)?;
+        finite("barbell.distance_from_hip_m", b.distance_from_hip_m)?;
+    }
+    let p = &s.start_posture;
+    in_range("start_posture.hip", p.hip, 0.1, PI)?;
+    in_range("start_posture.knee", p.knee, 0.1, PI)?;
+    in_range("start_posture.ankle", p.ankle, -ANKLE_LIMIT_RAD, ANKLE_LIMIT_RAD)?;
+    for j in Joint::ALL {
+        let r = s.activation.timing.get(j);
+        let n = j.name();
+        finite_positive(&format!("activation.timing.{n}.ramp_s"), r.ramp_s)?;
+        in_range(&format!("activation.timing.{n}.onset_s"), r.onset_s, 0.0, 10.0)?;
+        in_range(&format!("activation.timing.{n}.initial"), r.initial, 0.0, 1.0)?;
+    }
+    in_range("hold_s", s.hold_s, 0.0, 10.0)?;
+    if s.contact_settings.is_empty() {
+        return Err(("contact_settings".into(), "defines no setting".into()));
+    }
+    for (name, c) in &s.contact_settings {
+        if let ContactModel::Soft {
+            natural_frequency_hz,
+            damping_ratio,
+        } = c
+        {
+            finite_positive(
+                &format!("contact_settings.{name}.natural_frequency_hz"),
+                *natural_frequency_hz,
+            )?;
+            finite_positive(
+                &format!("contact_settings.{name}.damping_ratio"),
+                *damping_ratio,
+            )?;
+        }
+    }
+    if !s.contact_settings.contains_key(&s.contact) {
+        return Err((
+            "contact".into(),
+            format!(
+                "`{}` is not one of contact_settings ({})",
+                s.contact,
+                s.contact_settings
+                    .keys()
+                    .cloned()
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        ));
+    }
+    in_range("friction", s.friction, 0.0, 10.0)?;
+    finite_positive("toe_off_threshold_n", s.toe_off_threshold_n)?;
+    finite_positive("gravity_m_s2", s.gravity_m_s2)?;
+    let i = &s.integration;
+    finite_positive("integration.dt_s", i.dt_s)?;
+    if i.dt_s > 0.01 {
+        return Err((
+            "integration.dt_s".into(),
+            format!("must be at most 0.01 s, got {}", i.dt_s),
+        ));
+    }
+    if i.solver_iterations == 0 || i.solver_iterations > 64 {
+        return Err((
+            "integration.solver_iterations".into(),
+            format!("must be 1 to 64, got {}", i.solver_iterations),
+        ));
+    }
+    if i.toe_extra_iterations > 64 {
+        return Err((
+            "integration.toe_extra_iterations".into(),
+            format!("must be 0 to 64, got {}", i.toe_extra_iterations),
+        ));
+    }
+    finite_positive("integration.end_s", i.end_s)?;
+    in_range(
+        "integration.allowed_penetration_m",
+        i.allowed_penetration_m,
+        0.0,
+        0.01,
+    )?;
+    if i.end_s / i.dt_s > 2.0e7 {
+        return Err((
+            "integration.end_s".into(),
+            "more than 20 million steps: lower end_s or raise dt_s".into(),
+        ));
+    }
+    let t = &s.targets;
+    for (name, v) in [
+        ("targets.com_vy_m_s", t.com_vy_m_s),
+        ("targets.jump_height_m", t.jump_height_m),
+        ("targets.peak_grf_n", t.peak_grf_n),
+        ("targets.peak_grf_before_toe_off_s", t.peak_grf_before_toe_off_s),
+        ("targets.propulsive_s", t.propulsive_s),
+        ("targets.flight_s", t.flight_s),
+        ("targets.hip_angle_deg", t.hip_angle_deg),
+        ("targets.knee_angle_deg", t.knee_angle_deg),
+        ("targets.ankle_angle_deg", t.ankle_angle_deg),
+        ("targets.hip_vy_m_s", t.hip_vy_m_s),
+        ("targets.barbell_vy_m_s", t.barbell_vy_m_s),
+    ] {
+        if let Some(v) = v {
+            finite(name, v)?;
+        }
+    }
+    Ok(())
+}
+
+/// The directory a scene path refers to for relative files.
+pub fn scene_dir(path: &Path) -> PathBuf {
+    path.parent().unwrap_or(Path::new(".")).to_path_buf()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn barbell_inertia_matches_spec_table() {
+        // SPEC 4: +25 kg -> 0.0223, +50 kg -> 0.4398 (bar 0.00625 + plates).
+        let b25 = Barbell::for_load(25.0, 0.6).unwrap();
+        assert!((b25.inertia_kg_m2 - 0.0223).abs() < 1e-4, "{b25:?}");
+        let b50 = Barbell::for_load(50.0, 0.6).unwrap();
+        assert!((b50.inertia_kg_m2 - 0.4398).abs() < 1e-4, "{b50:?}");
+        let b10 = Barbell::for_load(10.0, 0.6).unwrap();
+        assert!((b10.inertia_kg_m2 - 0.5 * 10.0 * 0.025 * 0.025).abs() < 1e-12);
+        assert!(Barbell::for_load(0.0, 0.6).is_none());
+    }
+}

@@ -1,0 +1,44 @@
+//! Helpers shared by the end-to-end tests.
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+
+use squatjump::{load_scene, Model, Override, RolloutOptions, RolloutResult, Scene, StopAt};
+
+/// The shipped scenes.
+pub const SHIPPED: [&str; 4] = ["sj_bw.ron", "sj_bw_model_a.ron", "sj_25kg.ron", "sj_50kg.ron"];
+
+/// Path of a shipped scene.
+pub fn scene_path(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes").join(name)
+}
+
+/// Loads a shipped scene with overrides.
+pub fn scene(name: &str, overrides: &[Override]) -> Scene {
+    load_scene(&scene_path(name), overrides).unwrap_or_else(|e| panic!("{name}: {e}"))
+}
+
+/// `--set` overrides from strings.
+pub fn sets(exprs: &[&str]) -> Vec<Override> {
+    exprs.iter().map(|s| Override::Set((*s).to_string())).collect()
+}
+
+/// Runs a scene to landing.
+pub fn run(scene: &Scene) -> RolloutResult {
+    let model = Model::build(scene);
+    squatjump::simulate(
+        &model,
+        RolloutOptions {
+            stop: StopAt::Landing,
+            ..RolloutOptions::default()
+        },
+    )
+}
+
+/// A scratch directory for a test, emptied first.
+pub fn scratch(name: &str) -> PathBuf {
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}

@@ -1,0 +1,206 @@
+//! Physics checks of the rapier model that can fail: conservation laws, statics,
+//! impulse-momentum, time-step convergence, constraint errors, determinism, outcomes.
+
+mod common;
+
+use common::{run, scene, sets, SHIPPED};
+use rapier2d_f64::prelude::*;
+use squatjump::analysis::{net_vertical_impulse, summarize};
+use squatjump::rollout::Rollout;
+use squatjump::{Drive, Model, Outcome, RolloutOptions, StopAt};
+
+/// Total angular momentum about the system COM and the COM itself.
+fn angular_momentum_about_com(bodies: &RigidBodySet) -> (f64, Vector, Vector) {
+    let mut m = 0.0;
+    let mut c = Vector::ZERO;
+    let mut p = Vector::ZERO;
+    for (_, rb) in bodies.iter().filter(|(_, b)| b.is_dynamic()) {
+        m += rb.mass();
+        c += rb.center_of_mass() * rb.mass();
+        p += rb.linvel() * rb.mass();
+    }
+    c /= m;
+    let v = p / m;
+    let mut l = 0.0;
+    for (_, rb) in bodies.iter().filter(|(_, b)| b.is_dynamic()) {
+        let r = rb.center_of_mass() - c;
+        let u = rb.linvel() - v;
+        let inertia = 1.0 / rb.mass_properties().local_mprops.inv_principal_inertia;
+        l += inertia * rb.angvel() + rb.mass() * (r.x * u.y - r.y * u.x);
+    }
+    (l, c, v)
+}
+
+#[test]
+fn free_flight_com_falls_at_g_and_angular_momentum_is_conserved() {
+    let sc = scene("sj_bw.ron", &sets(&["integration.end_s=0.4"]));
+    let model = Model::build(&sc);
+    let mut r = Rollout::new(
+        &model,
+        RolloutOptions {
+            stop: StopAt::End,
+            drive: Drive::Passive,
+        },
+    );
+    r.detach_from_ground();
+    r.throw(Vector::new(0.8, 4.0), 3.0);
+    let (l0, _, v0) = angular_momentum_about_com(&r.world.bodies);
+    let t0 = r.t;
+    let steps = 600;
+    for _ in 0..steps {
+        assert!(r.step(), "free flight ended early");
+    }
+    let (l1, _, v1) = angular_momentum_about_com(&r.world.bodies);
+    let elapsed = r.t - t0;
+    let a = (v1 - v0) / elapsed;
+    let g = sc.gravity_m_s2;
+    assert!(
+        (a.y + g).abs() <= 1e-3 * g,
+        "COM vertical acceleration {} vs -{g}",
+        a.y
+    );
+    assert!(a.x.abs() <= 1e-3 * g, "COM horizontal acceleration {}", a.x);
+    assert!(
+        ((l1 - l0) / l0).abs() <= 0.01,
+        "angular momentum about the COM {l0} -> {l1}"
+    );
+}
+
+#[test]
+fn static_hold_carries_body_weight_and_keeps_the_posture() {
+    for name in SHIPPED {
+        let sc = scene(name, &sets(&["hold_s=2.0", "integration.end_s=0.55"]));
+        let res = run(&sc);
+        assert_eq!(res.outcome, Outcome::NoTakeoff, "{name}");
+        let w = res.total_mass_kg * res.gravity_m_s2;
+        let first = res.record[0];
+        for s in res.record.iter().filter(|s| s.t >= 0.05) {
+            assert!(
+                (s.grf_y - w).abs() <= 0.005 * w,
+                "{name}: GRF {} vs weight {w} at t = {}",
+                s.grf_y,
+                s.t
+            );
+        }
+        let p = sc.start_posture;
+        let last = res.record.last().unwrap();
+        for (i, start) in [p.hip, p.knee, p.ankle].into_iter().enumerate() {
+            for s in [&first, last] {
+                let moved = (s.angle[i] - start).abs().to_degrees();
+                assert!(moved < 0.1, "{name}: joint {i} moved {moved} deg by t = {}", s.t);
+            }
+        }
+    }
+}
+
+#[test]
+fn impulse_momentum_holds_over_the_push_off() {
+    for name in SHIPPED {
+        let res = run(&scene(name, &[]));
+        let to = res.toe_off.expect("toe-off");
+        let impulse = net_vertical_impulse(&res, to);
+        let momentum = res.total_mass_kg * res.record[to].com_v[1];
+        assert!(
+            ((impulse - momentum) / momentum).abs() <= 0.01,
+            "{name}: integral of (GRF - W) = {impulse} N s, M v = {momentum} N s"
+        );
+    }
+}
+
+#[test]
+fn horizontal_impulse_momentum_holds_over_the_push_off() {
+    let res = run(&scene("sj_bw.ron", &[]));
+    let to = res.toe_off.expect("toe-off");
+    let impulse: f64 = res.record[..=to].iter().map(|s| s.grf_x * res.dt).sum();
+    let momentum = res.total_mass_kg * res.record[to].com_v[0];
+    let scale = res.total_mass_kg * res.record[to].com_v[1];
+    assert!(
+        (impulse - momentum).abs() <= 0.01 * scale,
+        "integral of GRF_x = {impulse} N s, M v_x = {momentum} N s"
+    );
+}
+
+#[test]
+fn halving_the_time_step_changes_jump_height_by_under_1_mm() {
+    for name in SHIPPED {
+        let base = scene(name, &[]);
+        let dt = base.integration.dt_s;
+        let h1 = summarize(&run(&base)).jump_height_m.expect("jump");
+        let half = scene(name, &[squatjump::Override::Dt(dt / 2.0)]);
+        let h2 = summarize(&run(&half)).jump_height_m.expect("jump");
+        assert!(
+            (h1 - h2).abs() < 1e-3,
+            "{name}: h(dt = {dt}) = {h1}, h(dt/2) = {h2}"
+        );
+    }
+}
+
+#[test]
+fn joints_hold_together_and_the_toe_never_folds() {
+    for name in SHIPPED {
+        let res = run(&scene(name, &[]));
+        let c = res.constraint;
+        for (j, gap) in [
+            ("hip", c.main_joint_gap_m.hip),
+            ("knee", c.main_joint_gap_m.knee),
+            ("ankle", c.main_joint_gap_m.ankle),
+            ("ball", c.ball_gap_m),
+        ] {
+            assert!(gap < 1e-3, "{name}: {j} anchors {gap} m apart");
+        }
+        assert!(c.toe_gap_m < 2e-3, "{name}: toe joints {} m apart", c.toe_gap_m);
+        assert!(
+            c.toe_bend_rad < std::f64::consts::FRAC_PI_2,
+            "{name}: a toe joint bent {} deg",
+            c.toe_bend_rad.to_degrees()
+        );
+    }
+}
+
+#[test]
+fn two_runs_give_bit_identical_records() {
+    let sc = scene("sj_25kg.ron", &[]);
+    let a = run(&sc);
+    let b = run(&sc);
+    assert_eq!(a.record.len(), b.record.len());
+    let bits = |s: &squatjump::rollout::Sample| {
+        let mut v: Vec<u64> = vec![s.t.to_bits(), s.grf_x.to_bits(), s.grf_y.to_bits()];
+        for x in s.angle.iter().chain(&s.omega).chain(&s.torque).chain(&s.com).chain(&s.com_v) {
+            v.push(x.to_bits());
+        }
+        v
+    };
+    for (x, y) in a.record.iter().zip(&b.record) {
+        assert_eq!(bits(x), bits(y), "records differ at t = {}", x.t);
+    }
+}
+
+#[test]
+fn every_shipped_scene_jumps_and_loads_jump_lower() {
+    let h = |name: &str| {
+        let s = summarize(&run(&scene(name, &[])));
+        assert_eq!(s.outcome, Outcome::Jumped, "{name}");
+        s.jump_height_m.unwrap()
+    };
+    let bw = h("sj_bw.ron");
+    let a = h("sj_bw_model_a.ron");
+    let kg25 = h("sj_25kg.ron");
+    let kg50 = h("sj_50kg.ron");
+    assert!(kg25 < bw && kg50 < bw, "bw {bw}, +25 {kg25}, +50 {kg50}");
+    assert!(bw > a, "Model B {bw} vs Model A {a}");
+}
+
+#[test]
+fn a_run_that_cannot_push_off_is_no_takeoff_not_a_jump() {
+    // Almost no strength: the model sinks or stays on the plate, never "jumps".
+    let sc = scene(
+        "sj_bw.ron",
+        &sets(&[
+            "subject.generators.strength=(hip: 0.01, knee: 0.01, ankle: 0.01)",
+            "integration.end_s=0.6",
+        ]),
+    );
+    let s = summarize(&run(&sc));
+    assert_ne!(s.outcome, Outcome::Jumped);
+    assert!(s.jump_height_m.is_none() && s.toe_off_time_s.is_none());
+}
