@@ -23,7 +23,14 @@ pub fn torque_velocity_concentric(t0: f64, omega_c: f64, omega_max: f64, omega: 
 /// Yeadon's 4-parameter torque-velocity function (SPEC 6.2), N m: concentric hyperbola for
 /// omega >= 0, eccentric hyperbola tending to `tmax` for omega < 0, with `k` the ratio of
 /// eccentric to concentric slope at omega = 0.
-pub fn torque_velocity(t0: f64, tmax: f64, omega_c: f64, omega_max: f64, k: f64, omega: f64) -> f64 {
+pub fn torque_velocity(
+    t0: f64,
+    tmax: f64,
+    omega_c: f64,
+    omega_max: f64,
+    k: f64,
+    omega: f64,
+) -> f64 {
     if omega >= 0.0 {
         return torque_velocity_concentric(t0, omega_c, omega_max, omega);
     }
@@ -169,10 +176,22 @@ mod tests {
         let tc = 157.6 * 8.3 / 34.91;
         let c = tc * (34.91 + 8.3);
         let expect = c / (8.3 + 5.0) - tc;
-        close(torque_velocity_concentric(157.6, 8.3, 34.91, 5.0), expect, 1e-12);
+        close(
+            torque_velocity_concentric(157.6, 8.3, 34.91, 5.0),
+            expect,
+            1e-12,
+        );
         close(expect, 84.26539, 1e-4);
-        close(torque_velocity_concentric(157.6, 8.3, 34.91, 0.0), 157.6, 1e-12);
-        close(torque_velocity_concentric(157.6, 8.3, 34.91, 34.91), 0.0, 1e-10);
+        close(
+            torque_velocity_concentric(157.6, 8.3, 34.91, 0.0),
+            157.6,
+            1e-12,
+        );
+        close(
+            torque_velocity_concentric(157.6, 8.3, 34.91, 34.91),
+            0.0,
+            1e-10,
+        );
         assert_eq!(torque_velocity_concentric(157.6, 8.3, 34.91, 50.0), 0.0);
     }
 
@@ -212,7 +231,11 @@ mod tests {
         close(a, 0.92 + 0.08 / (1.0 + (-1.27f64 / 0.84).exp()), 1e-12);
         close(model_b_torque(&KNEE_B, 4.3, 2.18, 0.0), 230.82 * a, 1e-9);
         // Far eccentric: a_diff -> a_min.
-        close(differential_activation(0.92, -1.27, 0.84, -100.0), 0.92, 1e-12);
+        close(
+            differential_activation(0.92, -1.27, 0.84, -100.0),
+            0.92,
+            1e-12,
+        );
     }
 
     #[test]

@@ -130,9 +130,7 @@ pub fn extras(r: &RolloutResult) -> RunExtras {
         .max_by(|a, b| a.grf_y.total_cmp(&b.grf_y))
         .map(|s| s.t);
     let flight = match (r.toe_off, r.landing) {
-        (Some(a), Some(b)) if r.outcome == Outcome::Jumped => {
-            Some(r.record[b].t - r.record[a].t)
-        }
+        (Some(a), Some(b)) if r.outcome == Outcome::Jumped => Some(r.record[b].t - r.record[a].t),
         _ => None,
     };
     RunExtras {
@@ -147,8 +145,5 @@ pub fn extras(r: &RolloutResult) -> RunExtras {
 /// the COM vertical velocity at toe-off (the model starts at rest).
 pub fn net_vertical_impulse(r: &RolloutResult, upto: usize) -> f64 {
     let w = r.total_mass_kg * r.gravity_m_s2;
-    r.record[..=upto]
-        .iter()
-        .map(|s| (s.grf_y - w) * r.dt)
-        .sum()
+    r.record[..=upto].iter().map(|s| (s.grf_y - w) * r.dt).sum()
 }

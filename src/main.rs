@@ -9,7 +9,11 @@ use squatjump::scene::TorqueModel;
 use squatjump::{analysis, output, Model, Override, RolloutOptions, StopAt};
 
 #[derive(Parser)]
-#[command(name = "squatjump", version, about = "Torque-driven squat-jump simulator on rapier2d")]
+#[command(
+    name = "squatjump",
+    version,
+    about = "Torque-driven squat-jump simulator on rapier2d"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,

@@ -202,7 +202,8 @@ impl Model {
         let mut bodies = RigidBodySet::new();
         let mut colliders = ColliderSet::new();
         let mut joints = ImpulseJointSet::new();
-        let foot_groups = InteractionGroups::new(FOOT_GROUP, GROUND_GROUP, InteractionTestMode::And);
+        let foot_groups =
+            InteractionGroups::new(FOOT_GROUP, GROUND_GROUP, InteractionTestMode::And);
         let ground_groups =
             InteractionGroups::new(GROUND_GROUP, FOOT_GROUP, InteractionTestMode::And);
 
@@ -328,9 +329,24 @@ impl Model {
             body2,
             anchor2,
         };
-        let ankle_a = anchors(foot, Vector::new(f.ankle[0], f.ankle[1]), shanks, Vector::ZERO);
-        let knee_a = anchors(shanks, Vector::new(s.shanks.length_m, 0.0), thighs, Vector::ZERO);
-        let hip_a = anchors(thighs, Vector::new(s.thighs.length_m, 0.0), upper_body, Vector::ZERO);
+        let ankle_a = anchors(
+            foot,
+            Vector::new(f.ankle[0], f.ankle[1]),
+            shanks,
+            Vector::ZERO,
+        );
+        let knee_a = anchors(
+            shanks,
+            Vector::new(s.shanks.length_m, 0.0),
+            thighs,
+            Vector::ZERO,
+        );
+        let hip_a = anchors(
+            thighs,
+            Vector::new(s.thighs.length_m, 0.0),
+            upper_body,
+            Vector::ZERO,
+        );
         let mut insert = |a: &JointAnchors, builder: RevoluteJointBuilder| {
             joints.insert(a.body1, a.body2, builder, true)
         };
@@ -342,7 +358,12 @@ impl Model {
         let mut toe_joints = Vec::with_capacity(t.links);
         for i in 0..t.links {
             let a = if i == 0 {
-                anchors(foot, Vector::new(f.sole_length_m, 0.0), toe[0], Vector::ZERO)
+                anchors(
+                    foot,
+                    Vector::new(f.sole_length_m, 0.0),
+                    toe[0],
+                    Vector::ZERO,
+                )
             } else {
                 anchors(toe[i - 1], Vector::new(l, 0.0), toe[i], Vector::ZERO)
             };
@@ -429,7 +450,12 @@ pub fn wrap_angle(a: f64) -> f64 {
 }
 
 /// Joint angles (hip, knee, ankle; SPEC 1) from the segment angles.
-pub fn joint_angles(phi_foot: f64, phi_shanks: f64, phi_thighs: f64, phi_upper: f64) -> Joints<f64> {
+pub fn joint_angles(
+    phi_foot: f64,
+    phi_shanks: f64,
+    phi_thighs: f64,
+    phi_upper: f64,
+) -> Joints<f64> {
     Joints {
         hip: PI + wrap_angle(phi_upper - phi_thighs),
         knee: PI + wrap_angle(phi_shanks - phi_thighs),

@@ -85,7 +85,9 @@ pub fn record_csv(record: &[Sample]) -> Result<Vec<u8>> {
         s.act.iter().for_each(|&v| push(v));
         s.torque.iter().for_each(|&v| push(v));
         s.power.iter().for_each(|&v| push(v));
-        for v in [s.grf_x, s.grf_y, s.com[0], s.com[1], s.com_v[0], s.com_v[1], s.hip_vy] {
+        for v in [
+            s.grf_x, s.grf_y, s.com[0], s.com[1], s.com_v[0], s.com_v[1], s.hip_vy,
+        ] {
             push(v);
         }
         row.push(s.barbell_vy.map_or(String::new(), |v| format!("{v}")));
@@ -129,33 +131,109 @@ pub fn human_summary(scene: &Scene, s: &RunSummary, x: &RunExtras) -> String {
         "simulated",
         "measured"
     );
-    let angle = |f: fn(&crate::analysis::JointValues) -> f64| {
-        s.angles_toe_off_rad.as_ref().map(f)
-    };
-    line("jump height (from take-off velocity)", opt(s.jump_height_m, 1.0, 3), opt(t.jump_height_m, 1.0, 3), "m");
-    line("jump height (from flight time)", opt(x.flight_height_m, 1.0, 3), "-".into(), "m");
-    line("COM vertical velocity at toe-off", opt(s.com_vy_toe_off_m_s, 1.0, 3), opt(t.com_vy_m_s, 1.0, 3), "m/s");
-    line("hip vertical velocity at toe-off", opt(s.hip_vy_toe_off_m_s, 1.0, 3), opt(t.hip_vy_m_s, 1.0, 3), "m/s");
-    line("barbell vertical velocity at toe-off", opt(s.barbell_vy_toe_off_m_s, 1.0, 3), opt(t.barbell_vy_m_s, 1.0, 3), "m/s");
-    line("toe-off time", opt(s.toe_off_time_s, 1.0, 4), "-".into(), "s");
-    line("hip angle at toe-off", opt(angle(|a| a.hip), deg(1.0), 1), opt(t.hip_angle_deg, 1.0, 1), "deg");
-    line("knee angle at toe-off", opt(angle(|a| a.knee), deg(1.0), 1), opt(t.knee_angle_deg, 1.0, 1), "deg");
-    line("ankle angle at toe-off", opt(angle(|a| a.ankle), deg(1.0), 1), opt(t.ankle_angle_deg, 1.0, 1), "deg");
-    line("propulsive phase", opt(s.propulsive_time_s, 1.0, 3), opt(t.propulsive_s, 1.0, 3), "s");
-    line("flight time", opt(x.flight_time_s, 1.0, 3), opt(t.flight_s, 1.0, 3), "s");
-    line("peak vertical GRF", opt(s.peak_grf_n, 1.0, 0), opt(t.peak_grf_n, 1.0, 0), "N");
+    let angle = |f: fn(&crate::analysis::JointValues) -> f64| s.angles_toe_off_rad.as_ref().map(f);
+    line(
+        "jump height (from take-off velocity)",
+        opt(s.jump_height_m, 1.0, 3),
+        opt(t.jump_height_m, 1.0, 3),
+        "m",
+    );
+    line(
+        "jump height (from flight time)",
+        opt(x.flight_height_m, 1.0, 3),
+        "-".into(),
+        "m",
+    );
+    line(
+        "COM vertical velocity at toe-off",
+        opt(s.com_vy_toe_off_m_s, 1.0, 3),
+        opt(t.com_vy_m_s, 1.0, 3),
+        "m/s",
+    );
+    line(
+        "hip vertical velocity at toe-off",
+        opt(s.hip_vy_toe_off_m_s, 1.0, 3),
+        opt(t.hip_vy_m_s, 1.0, 3),
+        "m/s",
+    );
+    line(
+        "barbell vertical velocity at toe-off",
+        opt(s.barbell_vy_toe_off_m_s, 1.0, 3),
+        opt(t.barbell_vy_m_s, 1.0, 3),
+        "m/s",
+    );
+    line(
+        "toe-off time",
+        opt(s.toe_off_time_s, 1.0, 4),
+        "-".into(),
+        "s",
+    );
+    line(
+        "hip angle at toe-off",
+        opt(angle(|a| a.hip), deg(1.0), 1),
+        opt(t.hip_angle_deg, 1.0, 1),
+        "deg",
+    );
+    line(
+        "knee angle at toe-off",
+        opt(angle(|a| a.knee), deg(1.0), 1),
+        opt(t.knee_angle_deg, 1.0, 1),
+        "deg",
+    );
+    line(
+        "ankle angle at toe-off",
+        opt(angle(|a| a.ankle), deg(1.0), 1),
+        opt(t.ankle_angle_deg, 1.0, 1),
+        "deg",
+    );
+    line(
+        "propulsive phase",
+        opt(s.propulsive_time_s, 1.0, 3),
+        opt(t.propulsive_s, 1.0, 3),
+        "s",
+    );
+    line(
+        "flight time",
+        opt(x.flight_time_s, 1.0, 3),
+        opt(t.flight_s, 1.0, 3),
+        "s",
+    );
+    line(
+        "peak vertical GRF",
+        opt(s.peak_grf_n, 1.0, 0),
+        opt(t.peak_grf_n, 1.0, 0),
+        "N",
+    );
     let before = match (x.peak_grf_time_s, s.toe_off_time_s) {
         (Some(p), Some(o)) => Some(o - p),
         _ => None,
     };
-    line("time of peak GRF before toe-off", opt(before, 1.0, 3), opt(t.peak_grf_before_toe_off_s, 1.0, 3), "s");
+    line(
+        "time of peak GRF before toe-off",
+        opt(before, 1.0, 3),
+        opt(t.peak_grf_before_toe_off_s, 1.0, 3),
+        "s",
+    );
     for (name, f) in [
-        ("hip", (|j: &crate::analysis::JointValues| j.hip) as fn(&_) -> f64),
+        (
+            "hip",
+            (|j: &crate::analysis::JointValues| j.hip) as fn(&_) -> f64,
+        ),
         ("knee", |j| j.knee),
         ("ankle", |j| j.ankle),
     ] {
-        line(&format!("peak {name} torque"), opt(s.peak_torque_nm.as_ref().map(f), 1.0, 0), "-".into(), "N m");
-        line(&format!("peak {name} power"), opt(s.peak_power_w.as_ref().map(f), 1.0, 0), "-".into(), "W");
+        line(
+            &format!("peak {name} torque"),
+            opt(s.peak_torque_nm.as_ref().map(f), 1.0, 0),
+            "-".into(),
+            "N m",
+        );
+        line(
+            &format!("peak {name} power"),
+            opt(s.peak_power_w.as_ref().map(f), 1.0, 0),
+            "-".into(),
+            "W",
+        );
     }
     format!(
         "{header}{out}  total mass {:.2} kg, {} steps\n",

@@ -250,8 +250,13 @@ impl<'m> Rollout<'m> {
     pub fn detach_from_ground(&mut self) {
         let h = &self.model.handles;
         let w = &mut self.world;
-        w.colliders
-            .remove(h.ground_collider, &mut w.islands, &mut w.bodies, &mut w.soft_bodies, true);
+        w.colliders.remove(
+            h.ground_collider,
+            &mut w.islands,
+            &mut w.bodies,
+            &mut w.soft_bodies,
+            true,
+        );
         w.impulse_joints.remove(h.toe_slot, true);
         self.slot_attached = false;
     }
@@ -273,7 +278,8 @@ impl<'m> Rollout<'m> {
     fn kinematics(&self) -> Kinematics {
         let h = &self.model.handles;
         let b = &self.world.bodies;
-        let (foot, shanks, thighs, upper) = (&b[h.foot], &b[h.shanks], &b[h.thighs], &b[h.upper_body]);
+        let (foot, shanks, thighs, upper) =
+            (&b[h.foot], &b[h.shanks], &b[h.thighs], &b[h.upper_body]);
         let angle = joint_angles(
             foot.rotation().angle(),
             shanks.rotation().angle(),
@@ -457,7 +463,11 @@ impl<'m> Rollout<'m> {
             omega: k.omega,
             act,
             torque,
-            power: [torque[0] * k.omega[0], torque[1] * k.omega[1], torque[2] * k.omega[2]],
+            power: [
+                torque[0] * k.omega[0],
+                torque[1] * k.omega[1],
+                torque[2] * k.omega[2],
+            ],
             grf_x,
             grf_y,
             com: k.com,

@@ -608,8 +608,14 @@ fn ron_value_to_json(text: &str) -> std::result::Result<serde_json::Value, Strin
             && s.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
     };
     let parse = |t: &str| {
-        ron::from_str::<serde_json::Value>(t).map_err(|e| format!("{} (column {})", e.code, e.span.start.col))
+        ron::from_str::<serde_json::Value>(t)
+            .map_err(|e| format!("{} (column {})", e.code, e.span.start.col))
     };
+    let bare_word = text.chars().next().is_some_and(|c| c.is_ascii_lowercase())
+        && text.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
+    if bare_word && text != "true" && text != "false" {
+        return Err("not a RON value (a string needs double quotes, a number digits)".into());
+    }
     if is_ident(text) && text != "None" {
         return Ok(serde_json::Value::String(text.to_string()));
     }
@@ -677,7 +683,10 @@ pub fn validate_subject(s: &Subject) -> std::result::Result<(), Invalid> {
         finite(if i < 2 { "foot.ankle" } else { "foot.com" }, *v)?;
     }
     if f.ankle[1] <= 0.0 {
-        return Err(("foot.ankle".into(), "the ankle must lie above the sole".into()));
+        return Err((
+            "foot.ankle".into(),
+            "the ankle must lie above the sole".into(),
+        ));
     }
     validate_outline(f)?;
     let t = &s.toe;
@@ -692,7 +701,12 @@ pub fn validate_subject(s: &Subject) -> std::result::Result<(), Invalid> {
     finite_positive("toe.link_inertia_kg_m2", t.link_inertia_kg_m2)?;
     finite_positive("toe.link_thickness_m", t.link_thickness_m)?;
     finite_positive("toe.stiffness_nm_per_rad", t.stiffness_nm_per_rad)?;
-    in_range("toe.damping_nms_per_rad", t.damping_nms_per_rad, 0.0, f64::MAX)?;
+    in_range(
+        "toe.damping_nms_per_rad",
+        t.damping_nms_per_rad,
+        0.0,
+        f64::MAX,
+    )?;
     let g = &s.generators;
     for j in Joint::ALL {
         let n = j.name();
@@ -721,10 +735,7 @@ pub fn validate_subject(s: &Subject) -> std::result::Result<(), Invalid> {
         finite_positive(&format!("{p}.omega_max"), b.omega_max)?;
         finite_positive(&format!("generators.strength.{n}"), *g.strength.get(j))?;
     }
-    finite_positive(
-        "generators.eccentric_slope_ratio",
-        g.eccentric_slope_ratio,
-    )?;
+    finite_positive("generators.eccentric_slope_ratio", g.eccentric_slope_ratio)?;
     finite_positive("generators.legs", g.legs)?;
     Ok(())
 }
@@ -745,7 +756,10 @@ fn validate_outline(f: &Foot) -> std::result::Result<(), Invalid> {
             ));
         }
     }
-    let has = |x: f64| o.iter().any(|p| (p[0] - x).abs() < 1e-9 && p[1].abs() < 1e-9);
+    let has = |x: f64| {
+        o.iter()
+            .any(|p| (p[0] - x).abs() < 1e-9 && p[1].abs() < 1e-9)
+    };
     if !has(0.0) || !has(f.sole_length_m) {
         return Err((
             field.into(),
@@ -789,13 +803,28 @@ pub fn validate(s: &Scene) -> std::result::Result<(), Invalid> {
     let p = &s.start_posture;
     in_range("start_posture.hip", p.hip, 0.1, PI)?;
     in_range("start_posture.knee", p.knee, 0.1, PI)?;
-    in_range("start_posture.ankle", p.ankle, -ANKLE_LIMIT_RAD, ANKLE_LIMIT_RAD)?;
+    in_range(
+        "start_posture.ankle",
+        p.ankle,
+        -ANKLE_LIMIT_RAD,
+        ANKLE_LIMIT_RAD,
+    )?;
     for j in Joint::ALL {
         let r = s.activation.timing.get(j);
         let n = j.name();
         finite_positive(&format!("activation.timing.{n}.ramp_s"), r.ramp_s)?;
-        in_range(&format!("activation.timing.{n}.onset_s"), r.onset_s, 0.0, 10.0)?;
-        in_range(&format!("activation.timing.{n}.initial"), r.initial, 0.0, 1.0)?;
+        in_range(
+            &format!("activation.timing.{n}.onset_s"),
+            r.onset_s,
+            0.0,
+            10.0,
+        )?;
+        in_range(
+            &format!("activation.timing.{n}.initial"),
+            r.initial,
+            0.0,
+            1.0,
+        )?;
     }
     in_range("hold_s", s.hold_s, 0.0, 10.0)?;
     if s.contact_settings.is_empty() {
@@ -872,7 +901,10 @@ pub fn validate(s: &Scene) -> std::result::Result<(), Invalid> {
         ("targets.com_vy_m_s", t.com_vy_m_s),
         ("targets.jump_height_m", t.jump_height_m),
         ("targets.peak_grf_n", t.peak_grf_n),
-        ("targets.peak_grf_before_toe_off_s", t.peak_grf_before_toe_off_s),
+        (
+            "targets.peak_grf_before_toe_off_s",
+            t.peak_grf_before_toe_off_s,
+        ),
         ("targets.propulsive_s", t.propulsive_s),
         ("targets.flight_s", t.flight_s),
         ("targets.hip_angle_deg", t.hip_angle_deg),

@@ -87,7 +87,11 @@ fn static_hold_carries_body_weight_and_keeps_the_posture() {
         for (i, start) in [p.hip, p.knee, p.ankle].into_iter().enumerate() {
             for s in [&first, last] {
                 let moved = (s.angle[i] - start).abs().to_degrees();
-                assert!(moved < 0.1, "{name}: joint {i} moved {moved} deg by t = {}", s.t);
+                assert!(
+                    moved < 0.1,
+                    "{name}: joint {i} moved {moved} deg by t = {}",
+                    s.t
+                );
             }
         }
     }
@@ -148,7 +152,11 @@ fn joints_hold_together_and_the_toe_never_folds() {
         ] {
             assert!(gap < 1e-3, "{name}: {j} anchors {gap} m apart");
         }
-        assert!(c.toe_gap_m < 2e-3, "{name}: toe joints {} m apart", c.toe_gap_m);
+        assert!(
+            c.toe_gap_m < 2e-3,
+            "{name}: toe joints {} m apart",
+            c.toe_gap_m
+        );
         assert!(
             c.toe_bend_rad < std::f64::consts::FRAC_PI_2,
             "{name}: a toe joint bent {} deg",
@@ -165,7 +173,14 @@ fn two_runs_give_bit_identical_records() {
     assert_eq!(a.record.len(), b.record.len());
     let bits = |s: &squatjump::rollout::Sample| {
         let mut v: Vec<u64> = vec![s.t.to_bits(), s.grf_x.to_bits(), s.grf_y.to_bits()];
-        for x in s.angle.iter().chain(&s.omega).chain(&s.torque).chain(&s.com).chain(&s.com_v) {
+        for x in s
+            .angle
+            .iter()
+            .chain(&s.omega)
+            .chain(&s.torque)
+            .chain(&s.com)
+            .chain(&s.com_v)
+        {
             v.push(x.to_bits());
         }
         v

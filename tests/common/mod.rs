@@ -6,11 +6,18 @@ use std::path::{Path, PathBuf};
 use squatjump::{load_scene, Model, Override, RolloutOptions, RolloutResult, Scene, StopAt};
 
 /// The shipped scenes.
-pub const SHIPPED: [&str; 4] = ["sj_bw.ron", "sj_bw_model_a.ron", "sj_25kg.ron", "sj_50kg.ron"];
+pub const SHIPPED: [&str; 4] = [
+    "sj_bw.ron",
+    "sj_bw_model_a.ron",
+    "sj_25kg.ron",
+    "sj_50kg.ron",
+];
 
 /// Path of a shipped scene.
 pub fn scene_path(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes").join(name)
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("scenes")
+        .join(name)
 }
 
 /// Loads a shipped scene with overrides.
@@ -20,7 +27,10 @@ pub fn scene(name: &str, overrides: &[Override]) -> Scene {
 
 /// `--set` overrides from strings.
 pub fn sets(exprs: &[&str]) -> Vec<Override> {
-    exprs.iter().map(|s| Override::Set((*s).to_string())).collect()
+    exprs
+        .iter()
+        .map(|s| Override::Set((*s).to_string()))
+        .collect()
 }
 
 /// Runs a scene to landing.

@@ -1,0 +1,285 @@
+//! End-to-end tests through the `squatjump` binary: outputs, overrides and bad input.
+
+mod common;
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+use common::{scene_path, scratch};
+
+fn squatjump(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_squatjump"))
+        .args(args)
+        .output()
+        .expect("run squatjump")
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn json(args: &[&str]) -> serde_json::Value {
+    let o = squatjump(args);
+    assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+    serde_json::from_str(&stdout(&o)).expect("JSON")
+}
+
+#[test]
+fn run_json_has_exactly_the_documented_keys() {
+    let bw = scene_path("sj_bw.ron");
+    let v = json(&["run", bw.to_str().unwrap(), "--json"]);
+    let mut keys: Vec<&str> = v.as_object().unwrap().keys().map(|k| k.as_str()).collect();
+    keys.sort();
+    let mut expect = vec![
+        "outcome",
+        "jump_height_m",
+        "com_vy_toe_off_m_s",
+        "toe_off_time_s",
+        "angles_toe_off_rad",
+        "hip_vy_toe_off_m_s",
+        "barbell_vy_toe_off_m_s",
+        "propulsive_time_s",
+        "peak_grf_n",
+        "peak_torque_nm",
+        "peak_power_w",
+        "limit_violations",
+        "total_mass_kg",
+        "steps",
+    ];
+    expect.sort();
+    assert_eq!(keys, expect);
+    assert_eq!(v["outcome"], "jumped");
+    assert!(v["barbell_vy_toe_off_m_s"].is_null(), "no barbell in SJbw");
+    let h = v["jump_height_m"].as_f64().unwrap();
+    let vy = v["com_vy_toe_off_m_s"].as_f64().unwrap();
+    assert!((h - vy * vy / (2.0 * 9.807)).abs() < 1e-12);
+    assert!((v["total_mass_kg"].as_f64().unwrap() - 62.69).abs() < 1e-9);
+    for k in ["hip", "knee", "ankle"] {
+        assert!(v["angles_toe_off_rad"][k].is_f64());
+        assert!(v["peak_torque_nm"][k].as_f64().unwrap() > 0.0);
+    }
+    let loaded = json(&["run", scene_path("sj_25kg.ron").to_str().unwrap(), "--json"]);
+    assert!(loaded["barbell_vy_toe_off_m_s"].is_f64());
+}
+
+#[test]
+fn human_summary_shows_measured_values() {
+    let o = squatjump(&["run", scene_path("sj_bw.ron").to_str().unwrap()]);
+    assert!(o.status.success());
+    let s = stdout(&o);
+    assert!(s.contains("outcome: jumped"), "{s}");
+    assert!(s.contains("0.239"), "measured jump height shown: {s}");
+    assert!(s.contains("1450"), "measured peak GRF shown: {s}");
+    assert!(s.contains("activation clock start"), "{s}");
+}
+
+#[test]
+fn csv_has_the_documented_columns_and_one_row_per_step() {
+    let dir = scratch("csv");
+    let path = dir.join("bw.csv");
+    let v = json(&[
+        "run",
+        scene_path("sj_25kg.ron").to_str().unwrap(),
+        "--json",
+        "--csv",
+        path.to_str().unwrap(),
+    ]);
+    let mut r = csv::Reader::from_path(&path).unwrap();
+    let header: Vec<String> = r.headers().unwrap().iter().map(String::from).collect();
+    assert_eq!(header, squatjump::output::CSV_COLUMNS.to_vec());
+    let rows: Vec<csv::StringRecord> = r.records().map(|x| x.unwrap()).collect();
+    assert_eq!(rows.len() as u64, v["steps"].as_u64().unwrap());
+    let t0: f64 = rows[0][0].parse().unwrap();
+    assert!((t0 - 0.0005).abs() < 1e-12);
+    let vy: f64 = rows[0][23].parse().unwrap();
+    assert!(vy.is_finite(), "barbell_vy present with a barbell");
+    // No stray temporary file is left behind.
+    let entries: Vec<_> = std::fs::read_dir(&dir).unwrap().collect();
+    assert_eq!(entries.len(), 1);
+}
+
+#[test]
+fn overrides_equal_editing_the_scene() {
+    let dir = scratch("overrides");
+    let bw = scene_path("sj_bw.ron");
+    let text = std::fs::read_to_string(&bw).unwrap();
+    let edited = text
+        .replace("dt_s: 0.0005", "dt_s: 0.001")
+        .replace("(ramp_s: 0.078,", "(ramp_s: 0.090,");
+    assert_ne!(edited, text);
+    let path = dir.join("edited.ron");
+    std::fs::write(&path, edited).unwrap();
+    std::fs::copy(
+        scene_path("subject_athlete.ron"),
+        dir.join("subject_athlete.ron"),
+    )
+    .unwrap();
+    let by_file = json(&["run", path.to_str().unwrap(), "--json"]);
+    let by_flags = json(&[
+        "run",
+        bw.to_str().unwrap(),
+        "--json",
+        "--dt",
+        "0.001",
+        "--set",
+        "activation.timing.hip.ramp_s=0.090",
+    ]);
+    assert_eq!(by_file, by_flags);
+    // --model and --load change the result; --load 25 on SJbw gives a barbell.
+    let a = json(&["run", bw.to_str().unwrap(), "--json", "--model", "a"]);
+    assert_ne!(a["jump_height_m"], by_flags["jump_height_m"]);
+    let l = json(&["run", bw.to_str().unwrap(), "--json", "--load", "25"]);
+    assert!((l["total_mass_kg"].as_f64().unwrap() - 87.69).abs() < 1e-9);
+    assert!(l["barbell_vy_toe_off_m_s"].is_f64());
+    let c = json(&["run", bw.to_str().unwrap(), "--json", "--contact", "soft"]);
+    assert_ne!(c["peak_grf_n"], by_flags["peak_grf_n"]);
+    let e = json(&[
+        "run",
+        bw.to_str().unwrap(),
+        "--json",
+        "--set",
+        "contact_settings.soft=Soft(natural_frequency_hz: 20.0, damping_ratio: 1.0)",
+        "--set",
+        "contact=\"soft\"",
+    ]);
+    assert_eq!(e, c);
+}
+
+/// A broken copy of SJbw: `from` replaced by `to` in the scene text.
+fn broken(dir: &Path, name: &str, from: &str, to: &str) -> String {
+    let text = std::fs::read_to_string(scene_path("sj_bw.ron")).unwrap();
+    assert!(text.contains(from), "{from}");
+    let path = dir.join(name);
+    std::fs::write(&path, text.replacen(from, to, 1)).unwrap();
+    path.to_str().unwrap().to_string()
+}
+
+fn fails_with(args: &[&str], needles: &[&str]) {
+    let o = squatjump(args);
+    let err = stderr(&o);
+    assert!(!o.status.success(), "{args:?} should fail");
+    assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
+    for n in needles {
+        assert!(err.contains(n), "{args:?}: expected `{n}` in: {err}");
+    }
+    assert!(stdout(&o).is_empty(), "nothing printed on stdout on error");
+}
+
+#[test]
+fn bad_scenes_fail_with_a_clear_error_and_no_panic() {
+    let dir = scratch("bad");
+    std::fs::copy(
+        scene_path("subject_athlete.ron"),
+        dir.join("subject_athlete.ron"),
+    )
+    .unwrap();
+    // The line of `hold_s` in the shipped scene, where the broken copies break.
+    let text = std::fs::read_to_string(scene_path("sj_bw.ron")).unwrap();
+    let line = 1 + text
+        .lines()
+        .position(|l| l.contains("hold_s: 0.075"))
+        .unwrap();
+    let syntax_at = format!("syntax.ron:{line}:");
+    let unknown_at = format!("unknown.ron:{line}:");
+    let cases: Vec<(String, Vec<&str>)> = vec![
+        (
+            broken(&dir, "syntax.ron", "hold_s: 0.075,", "hold_s: 0.075,,"),
+            vec![&syntax_at],
+        ),
+        (
+            broken(
+                &dir,
+                "unknown.ron",
+                "hold_s: 0.075,",
+                "hold_s: 0.075, hold_time: 1.0,",
+            ),
+            vec![&unknown_at, "hold_time"],
+        ),
+        (
+            broken(&dir, "dt.ron", "dt_s: 0.0005", "dt_s: -0.001"),
+            vec!["dt.ron", "integration.dt_s", "> 0"],
+        ),
+        (
+            broken(&dir, "nan.ron", "hold_s: 0.075", "hold_s: NaN"),
+            vec!["nan.ron", "hold_s", "finite"],
+        ),
+        (
+            broken(&dir, "ramp.ron", "(ramp_s: 0.078,", "(ramp_s: 0.0,"),
+            vec!["activation.timing.hip.ramp_s"],
+        ),
+        (
+            broken(&dir, "angle.ron", "knee: 1.55", "knee: 3.5"),
+            vec!["start_posture.knee"],
+        ),
+        (
+            broken(&dir, "ankle.ron", "ankle: -0.49", "ankle: -0.9"),
+            vec!["start_posture.ankle"],
+        ),
+        (
+            broken(
+                &dir,
+                "contact.ron",
+                "contact: \"rigid\"",
+                "contact: \"jelly\"",
+            ),
+            vec!["contact", "jelly"],
+        ),
+        (
+            broken(&dir, "type.ron", "friction: 1.0", "friction: \"high\""),
+            vec!["type.ron:"],
+        ),
+        (
+            broken(
+                &dir,
+                "nosubject.ron",
+                "File(\"subject_athlete.ron\")",
+                "File(\"nobody.ron\")",
+            ),
+            vec!["nobody.ron"],
+        ),
+        (
+            dir.join("missing.ron").to_str().unwrap().to_string(),
+            vec!["missing.ron", "No such file"],
+        ),
+    ];
+    for (path, needles) in &cases {
+        fails_with(&["run", path], needles);
+    }
+    // A broken subject file is named with its own line.
+    let subj = std::fs::read_to_string(scene_path("subject_athlete.ron")).unwrap();
+    let bad = dir.join("badsubject");
+    std::fs::create_dir_all(&bad).unwrap();
+    std::fs::write(
+        bad.join("subject_athlete.ron"),
+        subj.replacen("mass_kg: 12.67", "mass_kg: -12.67", 1),
+    )
+    .unwrap();
+    std::fs::copy(scene_path("sj_bw.ron"), bad.join("sj_bw.ron")).unwrap();
+    fails_with(
+        &["run", bad.join("sj_bw.ron").to_str().unwrap()],
+        &["subject_athlete.ron", "subject.thighs.mass_kg", "> 0"],
+    );
+}
+
+#[test]
+fn bad_overrides_fail_with_a_clear_error() {
+    let bw = scene_path("sj_bw.ron");
+    let bw = bw.to_str().unwrap();
+    fails_with(
+        &["run", bw, "--set", "integration.dtt=0.001"],
+        &["no field `dtt`"],
+    );
+    fails_with(&["run", bw, "--set", "integration.dt_s"], &["PATH=VALUE"]);
+    fails_with(
+        &["run", bw, "--set", "integration.dt_s=abc"],
+        &["value `abc`"],
+    );
+    fails_with(&["run", bw, "--dt", "0"], &["integration.dt_s"]);
+    fails_with(&["run", bw, "--contact", "jelly"], &["jelly", "rigid"]);
+    fails_with(&["run", bw, "--load=-5"], &["--load"]);
+    fails_with(&["run", bw, "--dt", "NaN"], &["integration.dt_s", "finite"]);
+}
