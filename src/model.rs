@@ -168,6 +168,10 @@ pub fn integration_parameters(scene: &Scene) -> IntegrationParameters {
         dt: scene.integration.dt_s,
         num_solver_iterations: scene.integration.solver_iterations,
         normalized_allowed_linear_error: scene.integration.allowed_penetration_m,
+        // Contact recycling reuses a manifold while the colliders move less than a few
+        // centimetres; a foot rolling about the ball of its polygon then bounces on stale
+        // contact points (a GRF chattering between 100 and 1300 N, step to step). Off.
+        contact_recycling: false,
         ..IntegrationParameters::default()
     };
     let substep = scene.integration.dt_s / scene.integration.solver_iterations as f64;
@@ -375,10 +379,12 @@ impl Model {
         }
         // The toe tip slides vertically in a slot fixed to the ground, free to rotate.
         let tip = Vector::new(f.sole_length_m + t.links as f64 * l, 0.0);
+        // Contacts must stay enabled: a joint with contacts disabled also disables contact
+        // between its two bodies, here the last toe link and the ground.
         let slot = PinSlotJointBuilder::new(Vector::new(0.0, 1.0))
             .local_anchor1(tip)
             .local_anchor2(Vector::new(l, 0.0))
-            .contacts_enabled(false);
+            .contacts_enabled(true);
         let toe_slot = joints.insert(ground, toe[t.links - 1], slot, true);
 
         // rapier folds the additional mass properties in at the first step; do it now so that

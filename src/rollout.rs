@@ -5,7 +5,7 @@
 //! The per-step path ([`Rollout::step`]) allocates nothing: the record is preallocated and
 //! everything else lives on the stack.
 
-use std::f64::consts::{FRAC_PI_2, PI};
+use std::f64::consts::PI;
 
 use rapier2d_f64::prelude::*;
 
@@ -168,11 +168,13 @@ pub struct Rollout<'m> {
     kin: Kinematics,
     start_com_y: f64,
     toe_off: Option<usize>,
+    toe_off_candidate: Option<usize>,
     landing: Option<usize>,
     outcome: Option<Outcome>,
     limit_flags: u8,
     constraint: ConstraintErrors,
     slot_attached: bool,
+    flight_range: [[f64; 2]; 3],
 }
 
 /// What a finished rollout produced.
@@ -230,11 +232,13 @@ impl<'m> Rollout<'m> {
             },
             start_com_y: 0.0,
             toe_off: None,
+            toe_off_candidate: None,
             landing: None,
             outcome: None,
             limit_flags: 0,
             constraint: ConstraintErrors::default(),
             slot_attached: true,
+            flight_range: [[0.0, 2.0 * PI], [0.0, 2.0 * PI], [-PI, PI]],
         };
         r.kin = r.kinematics();
         r.start_com_y = r.kin.com[1];
@@ -415,6 +419,12 @@ impl<'m> Rollout<'m> {
                     act[i] = g.activation(j, t0);
                     torque[i] = g.torque(j, act[i], self.kin.angle[i], self.kin.omega[i]);
                 }
+                if !self.slot_attached {
+                    let limit = self.flight_limit_torques();
+                    for (t, l) in torque.iter_mut().zip(limit) {
+                        *t += l;
+                    }
+                }
                 (act, torque)
             }
         };
@@ -480,7 +490,7 @@ impl<'m> Rollout<'m> {
         let pushing = self.t >= scene.hold_s - 1e-12;
         match self.toe_off {
             None => {
-                if pushing {
+                if pushing && self.toe_off_candidate.is_none() {
                     self.flag_limits();
                 }
                 let upright = k.phi_upper > 0.0 && k.phi_upper < PI;
@@ -488,12 +498,28 @@ impl<'m> Rollout<'m> {
                     self.outcome = Some(Outcome::Fell);
                     return false;
                 }
-                if pushing && t0 >= scene.hold_s - 1e-12 && grf_y < scene.toe_off_threshold_n {
-                    self.toe_off = Some(row);
-                    self.release_toe_slot();
-                    if self.options.stop == StopAt::ToeOff {
-                        self.outcome = Some(Outcome::Jumped);
-                        return false;
+                // Toe-off: the first row after the hold whose GRF is below the threshold and
+                // after which it stays below for the confirmation window (a toe grazing the
+                // plate around the threshold does not end the push-off).
+                if pushing && t0 >= scene.hold_s - 1e-12 {
+                    if grf_y < scene.toe_off_threshold_n {
+                        if self.toe_off_candidate.is_none() {
+                            self.toe_off_candidate = Some(row);
+                            if self.slot_attached {
+                                self.release_toe_slot();
+                            }
+                        }
+                    } else {
+                        self.toe_off_candidate = None;
+                    }
+                }
+                if let Some(c) = self.toe_off_candidate {
+                    if self.t - self.record[c].t >= scene.toe_off_confirm_s - 1e-12 {
+                        self.toe_off = Some(c);
+                        if self.options.stop == StopAt::ToeOff {
+                            self.outcome = Some(Outcome::Jumped);
+                            return false;
+                        }
                     }
                 }
             }
@@ -539,34 +565,42 @@ impl<'m> Rollout<'m> {
         }
     }
 
-    /// Toe-off: releases the toe slot and gives hip, knee and ankle their anatomical range
-    /// (SPEC 8.7) as physical joint limits for the flight, widened to the toe-off angle where
-    /// the push-off already went past it, so that the limit never yanks the model.
+    /// Toe-off: releases the toe slot, and fixes the anatomical range (SPEC 8.7) that the
+    /// passive limit torques of the flight keep, widened to the toe-off angle where the
+    /// push-off already went past it so that the limit never yanks the model.
     fn release_toe_slot(&mut self) {
         let h = &self.model.handles;
-        let joints = &mut self.world.impulse_joints;
-        if let Some(j) = joints.get_mut(h.toe_slot, true) {
+        if let Some(j) = self.world.impulse_joints.get_mut(h.toe_slot, true) {
             j.data.set_enabled(false);
         }
         self.slot_attached = false;
         let [hip, knee, ankle] = self.kin.angle;
-        // Relative angles body2 - body1 of each revolute joint (see `model`).
-        let limits = [
-            (h.hip, [(hip - PI).min(-2.5), (hip - PI).max(0.0)]),
-            (h.knee, [(PI - knee).min(0.0), (PI - knee).max(2.5)]),
-            (
-                h.ankle,
-                [
-                    (ankle + FRAC_PI_2).min(FRAC_PI_2 - ANKLE_LIMIT_RAD),
-                    (ankle + FRAC_PI_2).max(FRAC_PI_2 + ANKLE_LIMIT_RAD),
-                ],
-            ),
+        self.flight_range = [
+            [hip.min(0.6), hip.max(PI)],
+            [knee.min(0.6), knee.max(PI)],
+            [ankle.min(-ANKLE_LIMIT_RAD), ankle.max(ANKLE_LIMIT_RAD)],
         ];
-        for (handle, range) in limits {
-            if let Some(j) = joints.get_mut(handle, true) {
-                j.data.set_limits(JointAxis::AngX, range);
+    }
+
+    /// Passive joint-limit torques of the flight: a spring-damper that acts only outside the
+    /// anatomical range (as OpenSim's CoordinateLimitForce), N m.
+    fn flight_limit_torques(&self) -> [f64; 3] {
+        let scene = &self.model.scene;
+        let (k, b) = (
+            scene.flight_limit_stiffness_nm_per_rad,
+            scene.flight_limit_damping_nms_per_rad,
+        );
+        let mut t = [0.0; 3];
+        for (i, tau) in t.iter_mut().enumerate() {
+            let [lo, hi] = self.flight_range[i];
+            let (theta, omega) = (self.kin.angle[i], self.kin.omega[i]);
+            if theta > hi {
+                *tau = -k * (theta - hi) - b * omega;
+            } else if theta < lo {
+                *tau = -k * (theta - lo) - b * omega;
             }
         }
+        t
     }
 
     /// Steps until the rollout ends and returns its result.

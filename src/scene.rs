@@ -391,6 +391,13 @@ pub struct SceneOf<S> {
     pub friction: f64,
     /// Vertical GRF below which the foot has left the plate, N.
     pub toe_off_threshold_n: f64,
+    /// How long the GRF must stay below the threshold to confirm toe-off, s.
+    pub toe_off_confirm_s: f64,
+    /// Stiffness of the passive joint-limit torques that keep the flight posture within the
+    /// anatomical range (after toe-off only), N m/rad.
+    pub flight_limit_stiffness_nm_per_rad: f64,
+    /// Damping of those torques, N m s/rad.
+    pub flight_limit_damping_nms_per_rad: f64,
     /// Gravitational acceleration, m/s^2 (downwards).
     pub gravity_m_s2: f64,
     /// Integrator settings.
@@ -490,6 +497,9 @@ pub fn parse_scene(path: &Path, text: &str, overrides: &[Override]) -> Result<Sc
         contact_settings: file.contact_settings,
         friction: file.friction,
         toe_off_threshold_n: file.toe_off_threshold_n,
+        toe_off_confirm_s: file.toe_off_confirm_s,
+        flight_limit_stiffness_nm_per_rad: file.flight_limit_stiffness_nm_per_rad,
+        flight_limit_damping_nms_per_rad: file.flight_limit_damping_nms_per_rad,
         gravity_m_s2: file.gravity_m_s2,
         integration: file.integration,
         targets: file.targets,
@@ -862,6 +872,19 @@ pub fn validate(s: &Scene) -> std::result::Result<(), Invalid> {
     }
     in_range("friction", s.friction, 0.0, 10.0)?;
     finite_positive("toe_off_threshold_n", s.toe_off_threshold_n)?;
+    in_range("toe_off_confirm_s", s.toe_off_confirm_s, 0.0, 0.1)?;
+    in_range(
+        "flight_limit_stiffness_nm_per_rad",
+        s.flight_limit_stiffness_nm_per_rad,
+        0.0,
+        1e6,
+    )?;
+    in_range(
+        "flight_limit_damping_nms_per_rad",
+        s.flight_limit_damping_nms_per_rad,
+        0.0,
+        1e5,
+    )?;
     finite_positive("gravity_m_s2", s.gravity_m_s2)?;
     let i = &s.integration;
     finite_positive("integration.dt_s", i.dt_s)?;
