@@ -17,10 +17,11 @@
 
 use std::f64::consts::{FRAC_PI_2, PI};
 
-use rapier2d_f64::prelude::*;
+use crate::engine::rapier::prelude::*;
+use crate::engine::{from_d, real, vec2, DVec2};
 
 use crate::actuators::TorqueGenerators;
-use crate::scene::{ContactModel, Joints, Scene};
+use crate::scene::{ContactModel, JointKind, Joints, Scene};
 
 /// Everything rapier steps: the sets and the pipeline's persistent structures.
 #[derive(Clone)]
@@ -63,15 +64,24 @@ pub struct Handles {
     /// Toe links, ball to tip.
     pub toe: Vec<RigidBodyHandle>,
     /// Hip joint (thighs - upper body).
-    pub hip: ImpulseJointHandle,
+    pub hip: JointHandle,
     /// Knee joint (shanks - thighs).
-    pub knee: ImpulseJointHandle,
+    pub knee: JointHandle,
     /// Ankle joint (foot - shanks).
-    pub ankle: ImpulseJointHandle,
+    pub ankle: JointHandle,
     /// Joints of the toe: ball (foot - first link), then link to link.
-    pub toe_joints: Vec<ImpulseJointHandle>,
+    pub toe_joints: Vec<JointHandle>,
     /// The vertical slot holding the toe tip until toe-off.
     pub toe_slot: ImpulseJointHandle,
+}
+
+/// A revolute joint of the model, in whichever joint set the scene chose.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum JointHandle {
+    /// In the impulse-joint set.
+    Impulse(ImpulseJointHandle),
+    /// In the multibody-joint set.
+    Multibody(MultibodyJointHandle),
 }
 
 /// A joint's anchor on each of its two bodies, in the bodies' frames.
@@ -132,11 +142,11 @@ pub struct StartPose {
     /// Upper-body angle.
     pub phi_upper: f64,
     /// Ankle joint centre.
-    pub ankle: Vector,
+    pub ankle: DVec2,
     /// Knee joint centre.
-    pub knee: Vector,
+    pub knee: DVec2,
     /// Hip joint centre.
-    pub hip: Vector,
+    pub hip: DVec2,
 }
 
 /// Places the segments for a start posture with the heel at the origin and the sole flat.
@@ -147,8 +157,8 @@ pub fn start_pose(scene: &Scene) -> StartPose {
     let phi_shanks = p.ankle + FRAC_PI_2 + phi_foot;
     let phi_thighs = PI + phi_shanks - p.knee;
     let phi_upper = p.hip - PI + phi_thighs;
-    let dir = |a: f64| Vector::new(a.cos(), a.sin());
-    let ankle = Vector::new(s.foot.ankle[0], s.foot.ankle[1]);
+    let dir = |a: f64| DVec2::new(a.cos(), a.sin());
+    let ankle = DVec2::new(s.foot.ankle[0], s.foot.ankle[1]);
     let knee = ankle + dir(phi_shanks) * s.shanks.length_m;
     let hip = knee + dir(phi_thighs) * s.thighs.length_m;
     StartPose {
@@ -165,9 +175,9 @@ pub fn start_pose(scene: &Scene) -> StartPose {
 /// rapier's integration parameters for a scene.
 pub fn integration_parameters(scene: &Scene) -> IntegrationParameters {
     let mut p = IntegrationParameters {
-        dt: scene.integration.dt_s,
+        dt: real(scene.integration.dt_s),
         num_solver_iterations: scene.integration.solver_iterations,
-        normalized_allowed_linear_error: scene.integration.allowed_penetration_m,
+        normalized_allowed_linear_error: real(scene.integration.allowed_penetration_m),
         // Contact recycling reuses a manifold while the colliders move less than a few
         // centimetres; a foot rolling about the ball of its polygon then bounces on stale
         // contact points (a GRF chattering between 100 and 1300 N, step to step). Off.
@@ -181,16 +191,16 @@ pub fn integration_parameters(scene: &Scene) -> IntegrationParameters {
             // As stiff as the substep allows stably: a quarter of the substep rate, strongly
             // damped, and at most 0.1 mm of uncorrected penetration.
             let f = (0.25 / substep).min(1000.0);
-            let c = SpringCoefficients::new(f, 5.0);
+            let c = SpringCoefficients::new(real(f), 5.0);
             p.contact_softness = c;
             p.static_contact_softness = c;
-            p.normalized_allowed_linear_error = p.normalized_allowed_linear_error.min(1e-4);
+            p.normalized_allowed_linear_error = p.normalized_allowed_linear_error.min(real(1e-4));
         }
         ContactModel::Soft {
             natural_frequency_hz,
             damping_ratio,
         } => {
-            let c = SpringCoefficients::new(natural_frequency_hz, damping_ratio);
+            let c = SpringCoefficients::new(real(natural_frequency_hz), real(damping_ratio));
             p.contact_softness = c;
             p.static_contact_softness = c;
         }
@@ -215,19 +225,23 @@ impl Model {
         let ground = bodies.insert(RigidBodyBuilder::fixed().build());
         let ground_collider = colliders.insert_with_parent(
             ColliderBuilder::cuboid(2.0, 0.5)
-                .translation(Vector::new(0.0, -0.5))
-                .friction(scene.friction)
+                .translation(vec2(0.0, -0.5))
+                .friction(real(scene.friction))
                 .collision_groups(ground_groups)
                 .build(),
             ground,
             &mut bodies,
         );
 
-        let dynamic = |translation: Vector, angle: f64, com: Vector, mass: f64, inertia: f64| {
+        let dynamic = |translation: DVec2, angle: f64, com: DVec2, mass: f64, inertia: f64| {
             RigidBodyBuilder::dynamic()
-                .translation(translation)
-                .rotation(angle)
-                .additional_mass_properties(MassProperties::new(com, mass, inertia))
+                .translation(from_d(translation))
+                .rotation(real(angle))
+                .additional_mass_properties(MassProperties::new(
+                    from_d(com),
+                    real(mass),
+                    real(inertia),
+                ))
                 .can_sleep(false)
                 .build()
         };
@@ -235,23 +249,23 @@ impl Model {
         // Foot polygon.
         let f = &s.foot;
         let foot = bodies.insert(dynamic(
-            Vector::ZERO,
+            DVec2::ZERO,
             pose.phi_foot,
-            Vector::new(f.com[0], f.com[1]),
+            DVec2::new(f.com[0], f.com[1]),
             f.mass_kg,
             f.inertia_kg_m2,
         ));
-        let outline: Vec<Vector> = f.outline.iter().map(|p| Vector::new(p[0], p[1])).collect();
+        let outline: Vec<Vector> = f.outline.iter().map(|p| vec2(p[0], p[1])).collect();
         let foot_shape = ColliderBuilder::convex_hull(&outline)
             .expect("validated convex outline")
             .density(0.0)
-            .friction(scene.friction)
+            .friction(real(scene.friction))
             .collision_groups(foot_groups)
             .build();
         colliders.insert_with_parent(foot_shape, foot, &mut bodies);
 
         // Shanks, thighs, upper body (with barbell): no colliders.
-        let seg = |g: &crate::scene::Segment| Vector::new(g.com_from_lower_joint_m, 0.0);
+        let seg = |g: &crate::scene::Segment| DVec2::new(g.com_from_lower_joint_m, 0.0);
         let shanks = bodies.insert(dynamic(
             pose.ankle,
             pose.phi_shanks,
@@ -282,13 +296,13 @@ impl Model {
                     + m1 * (x1 - x).powi(2)
                     + b.inertia_kg_m2
                     + m2 * (x2 - x).powi(2);
-                (x, m, i, Some(Vector::new(x2, 0.0)))
+                (x, m, i, Some(vec2(x2, 0.0)))
             }
         };
         let upper_body = bodies.insert(dynamic(
             pose.hip,
             pose.phi_upper,
-            Vector::new(ub_com, 0.0),
+            DVec2::new(ub_com, 0.0),
             ub_mass,
             ub_inertia,
         ));
@@ -300,19 +314,19 @@ impl Model {
         for i in 0..t.links {
             let x0 = f.sole_length_m + i as f64 * l;
             let mut rb = dynamic(
-                Vector::new(x0, 0.0),
+                DVec2::new(x0, 0.0),
                 0.0,
-                Vector::new(0.5 * l, 0.0),
+                DVec2::new(0.5 * l, 0.0),
                 t.link_mass_kg,
                 t.link_inertia_kg_m2,
             );
             rb.set_additional_solver_iterations(scene.integration.toe_extra_iterations);
             let h = bodies.insert(rb);
             colliders.insert_with_parent(
-                ColliderBuilder::cuboid(0.5 * l, 0.5 * t.link_thickness_m)
-                    .translation(Vector::new(0.5 * l, 0.5 * t.link_thickness_m))
+                ColliderBuilder::cuboid(real(0.5 * l), real(0.5 * t.link_thickness_m))
+                    .translation(vec2(0.5 * l, 0.5 * t.link_thickness_m))
                     .density(0.0)
-                    .friction(scene.friction)
+                    .friction(real(scene.friction))
                     .collision_groups(foot_groups)
                     .build(),
                 h,
@@ -335,28 +349,43 @@ impl Model {
         };
         let ankle_a = anchors(
             foot,
-            Vector::new(f.ankle[0], f.ankle[1]),
+            vec2(f.ankle[0], f.ankle[1]),
             shanks,
             Vector::ZERO,
         );
         let knee_a = anchors(
             shanks,
-            Vector::new(s.shanks.length_m, 0.0),
+            vec2(s.shanks.length_m, 0.0),
             thighs,
             Vector::ZERO,
         );
         let hip_a = anchors(
             thighs,
-            Vector::new(s.thighs.length_m, 0.0),
+            vec2(s.thighs.length_m, 0.0),
             upper_body,
             Vector::ZERO,
         );
-        let mut insert = |a: &JointAnchors, builder: RevoluteJointBuilder| {
-            joints.insert(a.body1, a.body2, builder, true)
+        let mut multibody_joints = MultibodyJointSet::new();
+        let kind = scene.integration.joints;
+        let mut insert = |a: &JointAnchors, builder: GenericJoint| match kind {
+            JointKind::Impulse => JointHandle::Impulse(joints.insert(a.body1, a.body2, builder, true)),
+            JointKind::Multibody => JointHandle::Multibody(
+                multibody_joints
+                    .insert(a.body1, a.body2, builder, true)
+                    .expect("the segments and toe links form a tree"),
+            ),
         };
-        let ankle = insert(&ankle_a, revolute(ankle_a.anchor1, ankle_a.anchor2));
-        let knee = insert(&knee_a, revolute(knee_a.anchor1, knee_a.anchor2));
-        let hip = insert(&hip_a, revolute(hip_a.anchor1, hip_a.anchor2));
+        // The joint frame of body 1 is turned by the start angle between the two bodies, so
+        // that a joint coordinate of zero is the start posture (multibody joints place their
+        // links from the coordinates; impulse joints are indifferent).
+        let posed = |a: &JointAnchors, relative: f64| {
+            let mut j: GenericJoint = revolute(a.anchor1, a.anchor2).build().into();
+            j.local_frame1.rotation = Rotation::new(real(relative));
+            j
+        };
+        let ankle = insert(&ankle_a, posed(&ankle_a, pose.phi_shanks - pose.phi_foot));
+        let knee = insert(&knee_a, posed(&knee_a, pose.phi_thighs - pose.phi_shanks));
+        let hip = insert(&hip_a, posed(&hip_a, pose.phi_upper - pose.phi_thighs));
 
         let mut toe_joint_anchors = Vec::with_capacity(t.links);
         let mut toe_joints = Vec::with_capacity(t.links);
@@ -364,26 +393,26 @@ impl Model {
             let a = if i == 0 {
                 anchors(
                     foot,
-                    Vector::new(f.sole_length_m, 0.0),
+                    vec2(f.sole_length_m, 0.0),
                     toe[0],
                     Vector::ZERO,
                 )
             } else {
-                anchors(toe[i - 1], Vector::new(l, 0.0), toe[i], Vector::ZERO)
+                anchors(toe[i - 1], vec2(l, 0.0), toe[i], Vector::ZERO)
             };
             let builder = revolute(a.anchor1, a.anchor2)
                 .motor_model(MotorModel::ForceBased)
-                .motor_position(0.0, t.stiffness_nm_per_rad, t.damping_nms_per_rad);
-            toe_joints.push(insert(&a, builder));
+                .motor_position(0.0, real(t.stiffness_nm_per_rad), real(t.damping_nms_per_rad));
+            toe_joints.push(insert(&a, builder.build().into()));
             toe_joint_anchors.push(a);
         }
         // The toe tip slides vertically in a slot fixed to the ground, free to rotate.
-        let tip = Vector::new(f.sole_length_m + t.links as f64 * l, 0.0);
+        let tip = vec2(f.sole_length_m + t.links as f64 * l, 0.0);
         // Contacts must stay enabled: a joint with contacts disabled also disables contact
         // between its two bodies, here the last toe link and the ground.
-        let slot = PinSlotJointBuilder::new(Vector::new(0.0, 1.0))
+        let slot = PinSlotJointBuilder::new(vec2(0.0, 1.0))
             .local_anchor1(tip)
-            .local_anchor2(Vector::new(l, 0.0))
+            .local_anchor2(vec2(l, 0.0))
             .contacts_enabled(true);
         let toe_slot = joints.insert(ground, toe[t.links - 1], slot, true);
 
@@ -397,7 +426,7 @@ impl Model {
             bodies,
             colliders,
             impulse_joints: joints,
-            multibody_joints: MultibodyJointSet::new(),
+            multibody_joints,
             soft_bodies: SoftBodySet::default(),
             islands: IslandManager::new(),
             broad_phase: BroadPhaseBvh::new(),
@@ -430,7 +459,7 @@ impl Model {
                 toe_slot,
             },
             params,
-            gravity: Vector::new(0.0, -scene.gravity_m_s2),
+            gravity: vec2(0.0, -scene.gravity_m_s2),
             generators,
             total_mass_kg: scene.total_mass_kg(),
             barbell_local,

@@ -7,7 +7,8 @@
 
 use std::f64::consts::PI;
 
-use rapier2d_f64::prelude::*;
+use crate::engine::rapier::prelude::*;
+use crate::engine::{float, real, to_d, DVec2};
 
 use crate::model::{joint_angles, wrap_angle, JointAnchors, Model, World};
 use crate::scene::{Joint, Joints, ANKLE_LIMIT_RAD};
@@ -267,13 +268,14 @@ impl<'m> Rollout<'m> {
 
     /// Sets the same linear velocity and angular velocity on every body, as if the whole
     /// model were thrown as one rigid body (angular velocity about the system COM).
-    pub fn throw(&mut self, v: Vector, omega: f64) {
-        let com = Vector::new(self.kin.com[0], self.kin.com[1]);
+    pub fn throw(&mut self, v: DVec2, omega: f64) {
+        let com = DVec2::new(self.kin.com[0], self.kin.com[1]);
         for (_, rb) in self.world.bodies.iter_mut() {
             if rb.is_dynamic() {
-                let r = rb.center_of_mass() - com;
-                rb.set_linvel(v + Vector::new(-r.y, r.x) * omega, true);
-                rb.set_angvel(omega, true);
+                let r = to_d(rb.center_of_mass()) - com;
+                let u = v + DVec2::new(-r.y, r.x) * omega;
+                rb.set_linvel(crate::engine::from_d(u), true);
+                rb.set_angvel(real(omega), true);
             }
         }
         self.kin = self.kinematics();
@@ -282,33 +284,39 @@ impl<'m> Rollout<'m> {
     fn kinematics(&self) -> Kinematics {
         let h = &self.model.handles;
         let b = &self.world.bodies;
-        let (foot, shanks, thighs, upper) =
-            (&b[h.foot], &b[h.shanks], &b[h.thighs], &b[h.upper_body]);
-        let angle = joint_angles(
-            foot.rotation().angle(),
-            shanks.rotation().angle(),
-            thighs.rotation().angle(),
-            upper.rotation().angle(),
+        let (foot, shanks, thighs, upper) = (
+            &b[h.foot],
+            &b[h.shanks],
+            &b[h.thighs],
+            &b[h.upper_body],
         );
-        let omega = [
-            upper.angvel() - thighs.angvel(),
-            shanks.angvel() - thighs.angvel(),
-            shanks.angvel() - foot.angvel(),
-        ];
+        let angle = joint_angles(
+            float(foot.rotation().angle()),
+            float(shanks.rotation().angle()),
+            float(thighs.rotation().angle()),
+            float(upper.rotation().angle()),
+        );
+        let (wf, ws, wt, wu) = (
+            float(foot.angvel()),
+            float(shanks.angvel()),
+            float(thighs.angvel()),
+            float(upper.angvel()),
+        );
+        let omega = [wu - wt, ws - wt, ws - wf];
         let mut m = 0.0;
-        let mut c = Vector::ZERO;
-        let mut v = Vector::ZERO;
+        let mut c = DVec2::ZERO;
+        let mut v = DVec2::ZERO;
         let mut finite = true;
         let mut max_speed: f64 = 0.0;
         for (_, rb) in b.iter() {
             if !rb.is_dynamic() {
                 continue;
             }
-            let mi = rb.mass();
-            c += rb.center_of_mass() * mi;
-            v += rb.linvel() * mi;
+            let mi = float(rb.mass());
+            let lv = to_d(rb.linvel());
+            c += to_d(rb.center_of_mass()) * mi;
+            v += lv * mi;
             m += mi;
-            let lv = rb.linvel();
             finite &= lv.is_finite() && rb.angvel().is_finite() && rb.translation().is_finite();
             max_speed = max_speed.max(lv.length());
         }
@@ -316,15 +324,15 @@ impl<'m> Rollout<'m> {
         let barbell_vy = self
             .model
             .barbell_local
-            .map(|p| upper.velocity_at_point(upper.position() * p).y);
+            .map(|p| float(upper.velocity_at_point(upper.position() * p).y));
         Kinematics {
             angle: [angle.hip, angle.knee, angle.ankle],
             omega,
             com: [c.x / m, c.y / m],
             com_v: [v.x / m, v.y / m],
-            hip_vy: upper.velocity_at_point(hip_world).y,
+            hip_vy: float(upper.velocity_at_point(hip_world).y),
             barbell_vy,
-            phi_upper: upper.rotation().angle(),
+            phi_upper: float(upper.rotation().angle()),
             finite,
             max_speed,
         }
@@ -336,11 +344,12 @@ impl<'m> Rollout<'m> {
         let h = &self.model.handles;
         let b = &self.world.bodies;
         let g = self.model.scene.gravity_m_s2;
-        let moment = |rb: &RigidBody, x: f64| rb.mass() * g * (rb.center_of_mass().x - x);
+        let moment =
+            |rb: &RigidBody, x: f64| float(rb.mass()) * g * (float(rb.center_of_mass().x) - x);
         let (shanks, thighs, upper) = (&b[h.shanks], &b[h.thighs], &b[h.upper_body]);
-        let hip_x = upper.translation().x;
-        let knee_x = thighs.translation().x;
-        let ankle_x = shanks.translation().x;
+        let hip_x = float(upper.translation().x);
+        let knee_x = float(thighs.translation().x);
+        let ankle_x = float(shanks.translation().x);
         let hip = moment(upper, hip_x);
         let knee = -(moment(upper, knee_x) + moment(thighs, knee_x));
         let ankle = moment(upper, ankle_x) + moment(thighs, ankle_x) + moment(shanks, ankle_x);
@@ -352,19 +361,21 @@ impl<'m> Rollout<'m> {
     fn ground_reaction(&self) -> (f64, f64) {
         let w = &self.world;
         let ground = self.model.handles.ground_collider;
-        let mut impulse = Vector::ZERO;
+        let mut impulse = DVec2::ZERO;
         for pair in w.narrow_phase.contact_pairs_with(ground) {
             // Force on the body side: the manifold normal points from collider1 outwards.
             let sign = if pair.collider1 == ground { 1.0 } else { -1.0 };
             for m in pair.solver_manifolds() {
-                let n = m.data.normal;
-                let tangent = Vector::new(-n.y, n.x);
+                let n = to_d(m.data.normal);
+                let tangent = DVec2::new(-n.y, n.x);
                 for p in &m.points {
-                    impulse += (n * p.data.impulse + tangent * p.data.tangent_impulse.x) * sign;
+                    impulse += (n * float(p.data.impulse)
+                        + tangent * float(p.data.tangent_impulse.x))
+                        * sign;
                 }
             }
         }
-        let dt = self.model.params.dt;
+        let dt = float(self.model.params.dt);
         let mut fx = impulse.x / dt;
         if self.slot_attached {
             if let Some(j) = w.impulse_joints.get(self.model.handles.toe_slot) {
@@ -373,7 +384,7 @@ impl<'m> Rollout<'m> {
                 // its frame's y, world +x.
                 let iterations = self.model.params.num_solver_iterations
                     + self.model.scene.integration.toe_extra_iterations;
-                fx += j.impulses[1] / (dt / iterations as f64);
+                fx += float(j.impulses[1]) / (dt / iterations as f64);
             }
         }
         (fx, impulse.y / dt)
@@ -394,7 +405,9 @@ impl<'m> Rollout<'m> {
             } else {
                 c.toe_gap_m = c.toe_gap_m.max(gap);
             }
-            let bend = wrap_angle(b[a.body2].rotation().angle() - b[a.body1].rotation().angle());
+            let bend = wrap_angle(float(
+                b[a.body2].rotation().angle() - b[a.body1].rotation().angle(),
+            ));
             c.toe_bend_rad = c.toe_bend_rad.max(bend.abs());
         }
     }
@@ -433,13 +446,13 @@ impl<'m> Rollout<'m> {
         {
             let b = &mut self.world.bodies;
             b[h.upper_body].reset_torques(true);
-            b[h.upper_body].add_torque(t_hip, true);
+            b[h.upper_body].add_torque(real(t_hip), true);
             b[h.thighs].reset_torques(true);
-            b[h.thighs].add_torque(-t_hip - t_knee, true);
+            b[h.thighs].add_torque(real(-t_hip - t_knee), true);
             b[h.shanks].reset_torques(true);
-            b[h.shanks].add_torque(t_knee + t_ankle, true);
+            b[h.shanks].add_torque(real(t_knee + t_ankle), true);
             b[h.foot].reset_torques(true);
-            b[h.foot].add_torque(-t_ankle, true);
+            b[h.foot].add_torque(real(-t_ankle), true);
         }
         let w = &mut self.world;
         self.pipeline.step(
@@ -458,7 +471,7 @@ impl<'m> Rollout<'m> {
             &(),
         );
         self.steps += 1;
-        self.t = self.steps as f64 * model.params.dt;
+        self.t = self.steps as f64 * scene.integration.dt_s;
         let (grf_x, grf_y) = self.ground_reaction();
         self.kin = self.kinematics();
         let k = self.kin;
@@ -635,7 +648,7 @@ impl<'m> Rollout<'m> {
             limit_violations,
             constraint: self.constraint,
             steps: self.steps,
-            dt: self.model.params.dt,
+            dt: scene.integration.dt_s,
             hold_s: scene.hold_s,
             total_mass_kg: self.model.total_mass_kg,
             gravity_m_s2: scene.gravity_m_s2,
@@ -645,8 +658,8 @@ impl<'m> Rollout<'m> {
 
 /// Distance between a joint's two anchors in the world, m.
 fn anchor_gap(b: &RigidBodySet, a: &JointAnchors) -> f64 {
-    let p1 = b[a.body1].position() * a.anchor1;
-    let p2 = b[a.body2].position() * a.anchor2;
+    let p1 = to_d(b[a.body1].position() * a.anchor1);
+    let p2 = to_d(b[a.body2].position() * a.anchor2);
     (p1 - p2).length()
 }
 

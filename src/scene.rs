@@ -319,6 +319,16 @@ pub enum ContactModel {
     },
 }
 
+/// Which rapier joints join the segments and the toe links (the toe slot is always an
+/// impulse joint: it closes a loop with the ground).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum JointKind {
+    /// Impulse joints: constraints solved with the contacts (momentum-conserving).
+    Impulse,
+    /// Multibody joints: reduced coordinates, no joint drift.
+    Multibody,
+}
+
 /// The integrator's settings.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -331,6 +341,8 @@ pub struct Integration {
     pub toe_extra_iterations: usize,
     /// Simulated time at which a rollout ends, s.
     pub end_s: f64,
+    /// Joint formulation.
+    pub joints: JointKind,
     /// Penetration the contact solver leaves uncorrected, m (rapier's
     /// `normalized_allowed_linear_error`; rapier's own default is 0.005 m).
     pub allowed_penetration_m: f64,
