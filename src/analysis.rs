@@ -69,6 +69,8 @@ pub struct RunExtras {
     pub flight_time_s: Option<f64>,
     /// Height from the flight time, g t^2 / 8, m.
     pub flight_height_m: Option<f64>,
+    /// Peak joint angular velocity over the push-off (hip, knee, ankle), rad/s.
+    pub peak_omega_rad_s: Option<JointValues>,
 }
 
 /// Index range of the push-off rows: from the first row at or after the hold to toe-off
@@ -133,7 +135,15 @@ pub fn extras(r: &RolloutResult) -> RunExtras {
         (Some(a), Some(b)) if r.outcome == Outcome::Jumped => Some(r.record[b].t - r.record[a].t),
         _ => None,
     };
+    let valid = r.outcome != Outcome::Diverged && !push.is_empty();
+    let mut omega = [f64::NEG_INFINITY; 3];
+    for s in push {
+        for (m, w) in omega.iter_mut().zip(s.omega) {
+            *m = m.max(w);
+        }
+    }
     RunExtras {
+        peak_omega_rad_s: valid.then(|| omega.into()),
         peak_grf_time_s: (r.outcome != Outcome::Diverged).then_some(peak).flatten(),
         flight_time_s: flight,
         flight_height_m: flight.map(|t| r.gravity_m_s2 * t * t / 8.0),

@@ -347,18 +347,8 @@ impl Model {
             body2,
             anchor2,
         };
-        let ankle_a = anchors(
-            foot,
-            vec2(f.ankle[0], f.ankle[1]),
-            shanks,
-            Vector::ZERO,
-        );
-        let knee_a = anchors(
-            shanks,
-            vec2(s.shanks.length_m, 0.0),
-            thighs,
-            Vector::ZERO,
-        );
+        let ankle_a = anchors(foot, vec2(f.ankle[0], f.ankle[1]), shanks, Vector::ZERO);
+        let knee_a = anchors(shanks, vec2(s.shanks.length_m, 0.0), thighs, Vector::ZERO);
         let hip_a = anchors(
             thighs,
             vec2(s.thighs.length_m, 0.0),
@@ -368,7 +358,9 @@ impl Model {
         let mut multibody_joints = MultibodyJointSet::new();
         let kind = scene.integration.joints;
         let mut insert = |a: &JointAnchors, builder: GenericJoint| match kind {
-            JointKind::Impulse => JointHandle::Impulse(joints.insert(a.body1, a.body2, builder, true)),
+            JointKind::Impulse => {
+                JointHandle::Impulse(joints.insert(a.body1, a.body2, builder, true))
+            }
             JointKind::Multibody => JointHandle::Multibody(
                 multibody_joints
                     .insert(a.body1, a.body2, builder, true)
@@ -391,18 +383,17 @@ impl Model {
         let mut toe_joints = Vec::with_capacity(t.links);
         for i in 0..t.links {
             let a = if i == 0 {
-                anchors(
-                    foot,
-                    vec2(f.sole_length_m, 0.0),
-                    toe[0],
-                    Vector::ZERO,
-                )
+                anchors(foot, vec2(f.sole_length_m, 0.0), toe[0], Vector::ZERO)
             } else {
                 anchors(toe[i - 1], vec2(l, 0.0), toe[i], Vector::ZERO)
             };
             let builder = revolute(a.anchor1, a.anchor2)
                 .motor_model(MotorModel::ForceBased)
-                .motor_position(0.0, real(t.stiffness_nm_per_rad), real(t.damping_nms_per_rad));
+                .motor_position(
+                    0.0,
+                    real(t.stiffness_nm_per_rad),
+                    real(t.damping_nms_per_rad),
+                );
             toe_joints.push(insert(&a, builder.build().into()));
             toe_joint_anchors.push(a);
         }

@@ -4,10 +4,10 @@
 use std::io::Write;
 use std::path::Path;
 
-use crate::analysis::{RunExtras, RunSummary};
+use crate::analysis::{JointValues, RunExtras, RunSummary};
 use crate::error::{Error, Result};
 use crate::rollout::Sample;
-use crate::scene::Scene;
+use crate::scene::{Joint, Scene};
 
 /// The CSV columns, in order (SI units, rad).
 pub const CSV_COLUMNS: [&str; 25] = [
@@ -233,6 +233,22 @@ pub fn human_summary(scene: &Scene, s: &RunSummary, x: &RunExtras) -> String {
             opt(s.peak_power_w.as_ref().map(f), 1.0, 0),
             "-".into(),
             "W",
+        );
+    }
+    let measured_omega = |j: Joint| t.peak_omega_deg_s.map(|p| *p.get(j));
+    for (j, f) in [
+        (
+            Joint::Hip,
+            (|v: &JointValues| v.hip) as fn(&JointValues) -> f64,
+        ),
+        (Joint::Knee, |v| v.knee),
+        (Joint::Ankle, |v| v.ankle),
+    ] {
+        line(
+            &format!("peak {} angular velocity", j.name()),
+            opt(x.peak_omega_rad_s.as_ref().map(f), deg(1.0), 0),
+            opt(measured_omega(j), 1.0, 0),
+            "deg/s",
         );
     }
     format!(

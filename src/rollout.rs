@@ -92,6 +92,19 @@ pub enum Drive {
     Passive,
 }
 
+/// Boundaries inside one step, for [`Rollout::step_probed`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StepPhase {
+    /// squatjump has computed the joint torques and hands them to rapier's bodies
+    /// (`add_torque`: rapier records the bodies as modified, which allocates its list of
+    /// modified bodies once per step, since the pipeline takes that list away every step).
+    ApplyTorques,
+    /// The torques are applied; rapier's pipeline step begins.
+    PhysicsStart,
+    /// rapier's pipeline step has returned; squatjump measures and records.
+    PhysicsEnd,
+}
+
 /// Options of a rollout.
 #[derive(Debug, Clone, Copy)]
 pub struct RolloutOptions {
@@ -284,12 +297,8 @@ impl<'m> Rollout<'m> {
     fn kinematics(&self) -> Kinematics {
         let h = &self.model.handles;
         let b = &self.world.bodies;
-        let (foot, shanks, thighs, upper) = (
-            &b[h.foot],
-            &b[h.shanks],
-            &b[h.thighs],
-            &b[h.upper_body],
-        );
+        let (foot, shanks, thighs, upper) =
+            (&b[h.foot], &b[h.shanks], &b[h.thighs], &b[h.upper_body]);
         let angle = joint_angles(
             float(foot.rotation().angle()),
             float(shanks.rotation().angle()),
@@ -414,6 +423,12 @@ impl<'m> Rollout<'m> {
 
     /// Advances one time step. Returns false when the rollout has ended.
     pub fn step(&mut self) -> bool {
+        self.step_probed(|_| {})
+    }
+
+    /// [`Rollout::step`], calling `probe` at the boundaries between squatjump's own work and
+    /// rapier's pipeline step (so that a test can tell whose allocations are whose).
+    pub fn step_probed(&mut self, mut probe: impl FnMut(StepPhase)) -> bool {
         if self.outcome.is_some() {
             return false;
         }
@@ -443,6 +458,7 @@ impl<'m> Rollout<'m> {
         };
         let h = &model.handles;
         let [t_hip, t_knee, t_ankle] = torque;
+        probe(StepPhase::ApplyTorques);
         {
             let b = &mut self.world.bodies;
             b[h.upper_body].reset_torques(true);
@@ -454,6 +470,7 @@ impl<'m> Rollout<'m> {
             b[h.foot].reset_torques(true);
             b[h.foot].add_torque(real(-t_ankle), true);
         }
+        probe(StepPhase::PhysicsStart);
         let w = &mut self.world;
         self.pipeline.step(
             model.gravity,
@@ -470,6 +487,7 @@ impl<'m> Rollout<'m> {
             &(),
             &(),
         );
+        probe(StepPhase::PhysicsEnd);
         self.steps += 1;
         self.t = self.steps as f64 * scene.integration.dt_s;
         let (grf_x, grf_y) = self.ground_reaction();

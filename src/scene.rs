@@ -374,6 +374,8 @@ pub struct Targets {
     pub hip_vy_m_s: Option<f64>,
     /// Barbell vertical velocity at toe-off, m/s.
     pub barbell_vy_m_s: Option<f64>,
+    /// Peak joint angular velocities during the push-off (hip, knee, ankle), deg/s.
+    pub peak_omega_deg_s: Option<Joints<f64>>,
 }
 
 /// A scene, generic in how its subject is held: [`SceneFile`] as written on disk (a subject
@@ -947,6 +949,18 @@ pub fn validate(s: &Scene) -> std::result::Result<(), Invalid> {
         ("targets.ankle_angle_deg", t.ankle_angle_deg),
         ("targets.hip_vy_m_s", t.hip_vy_m_s),
         ("targets.barbell_vy_m_s", t.barbell_vy_m_s),
+        (
+            "targets.peak_omega_deg_s.hip",
+            t.peak_omega_deg_s.map(|p| p.hip),
+        ),
+        (
+            "targets.peak_omega_deg_s.knee",
+            t.peak_omega_deg_s.map(|p| p.knee),
+        ),
+        (
+            "targets.peak_omega_deg_s.ankle",
+            t.peak_omega_deg_s.map(|p| p.ankle),
+        ),
     ] {
         if let Some(v) = v {
             finite(name, v)?;

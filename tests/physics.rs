@@ -4,15 +4,20 @@
 mod common;
 
 use common::{run, scene, sets, SHIPPED};
+use squatjump::analysis::{net_vertical_impulse, summarize};
 use squatjump::engine::rapier::prelude::*;
 use squatjump::engine::{float, to_d, DVec2};
-use squatjump::analysis::{net_vertical_impulse, summarize};
 use squatjump::rollout::Rollout;
 use squatjump::{Drive, Model, Outcome, RolloutOptions, StopAt};
 
 /// Total angular momentum about the system COM, and the COM velocity (f64 sums).
 fn angular_momentum_about_com(bodies: &RigidBodySet) -> (f64, DVec2) {
-    let dynamic = || bodies.iter().filter(|(_, b)| b.is_dynamic()).map(|(_, b)| b);
+    let dynamic = || {
+        bodies
+            .iter()
+            .filter(|(_, b)| b.is_dynamic())
+            .map(|(_, b)| b)
+    };
     let mut m = 0.0;
     let mut c = DVec2::ZERO;
     let mut p = DVec2::ZERO;

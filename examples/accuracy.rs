@@ -1,0 +1,117 @@
+//! Accuracy and speed of the engine build in use, on the shipped scenes: the figures behind
+//! the README's choice of f64 over f32 and impulse over multibody joints.
+//!
+//! `cargo run --release --example accuracy [-- --set integration.joints=Multibody]`
+//! `cargo run --release --no-default-features --features f32 --example accuracy`
+
+use std::path::Path;
+use std::time::Instant;
+
+use squatjump::analysis::{net_vertical_impulse, summarize};
+use squatjump::engine::rapier::prelude::*;
+use squatjump::engine::{float, to_d, DVec2, PRECISION};
+use squatjump::rollout::Rollout;
+use squatjump::{load_scene, simulate, Drive, Model, Override, RolloutOptions, StopAt};
+
+fn momentum(bodies: &RigidBodySet) -> (f64, DVec2) {
+    let dynamic = || {
+        bodies
+            .iter()
+            .filter(|(_, b)| b.is_dynamic())
+            .map(|(_, b)| b)
+    };
+    let (mut m, mut c, mut p) = (0.0, DVec2::ZERO, DVec2::ZERO);
+    for rb in dynamic() {
+        let mi = float(rb.mass());
+        m += mi;
+        c += to_d(rb.center_of_mass()) * mi;
+        p += to_d(rb.linvel()) * mi;
+    }
+    let (c, v) = (c / m, p / m);
+    let mut l = 0.0;
+    for rb in dynamic() {
+        let r = to_d(rb.center_of_mass()) - c;
+        let u = to_d(rb.linvel()) - v;
+        let i = 1.0 / float(rb.mass_properties().local_mprops.inv_principal_inertia);
+        l += i * float(rb.angvel()) + float(rb.mass()) * (r.x * u.y - r.y * u.x);
+    }
+    (l, v)
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let overrides: Vec<Override> = args
+        .chunks(2)
+        .filter(|c| c[0] == "--set")
+        .map(|c| Override::Set(c[1].clone()))
+        .collect();
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
+    println!("rapier scalar: {PRECISION}; overrides: {args:?}");
+    println!(
+        "{:<16} {:>9} {:>11} {:>10} {:>10} {:>9} {:>11}",
+        "scene", "h (m)", "J-Mv (%)", "gap (mm)", "toe (mm)", "steps", "ms/rollout"
+    );
+    for name in ["sj_bw", "sj_bw_model_a", "sj_25kg", "sj_50kg"] {
+        let scene = load_scene(&dir.join(format!("{name}.ron")), &overrides).unwrap();
+        let model = Model::build(&scene);
+        let opts = RolloutOptions {
+            stop: StopAt::Landing,
+            ..RolloutOptions::default()
+        };
+        let r = simulate(&model, opts);
+        let s = summarize(&r);
+        let to = r.toe_off.expect("toe-off");
+        let mv = r.total_mass_kg * r.record[to].com_v[1];
+        let residual = 100.0 * (net_vertical_impulse(&r, to) - mv) / mv;
+        let c = r.constraint;
+        let gap = c
+            .main_joint_gap_m
+            .hip
+            .max(c.main_joint_gap_m.knee)
+            .max(c.main_joint_gap_m.ankle)
+            .max(c.ball_gap_m);
+        let mut times: Vec<f64> = (0..9)
+            .map(|_| {
+                let t = Instant::now();
+                std::hint::black_box(simulate(&model, opts).steps);
+                t.elapsed().as_secs_f64() * 1e3
+            })
+            .collect();
+        times.sort_by(f64::total_cmp);
+        println!(
+            "{:<16} {:>9.5} {:>11.4} {:>10.4} {:>10.4} {:>9} {:>11.2}",
+            name,
+            s.jump_height_m.unwrap_or(f64::NAN),
+            residual,
+            gap * 1e3,
+            c.toe_gap_m * 1e3,
+            r.steps,
+            times[4]
+        );
+    }
+    // Free flight: no ground, no torques, thrown with a spin.
+    let scene = load_scene(&dir.join("sj_bw.ron"), &overrides).unwrap();
+    let model = Model::build(&scene);
+    let mut r = Rollout::new(
+        &model,
+        RolloutOptions {
+            stop: StopAt::End,
+            drive: Drive::Passive,
+        },
+    );
+    r.detach_from_ground();
+    r.throw(DVec2::new(0.8, 4.0), 3.0);
+    let (l0, v0) = momentum(&r.world.bodies);
+    let t0 = r.t;
+    for _ in 0..600 {
+        r.step();
+    }
+    let (l1, v1) = momentum(&r.world.bodies);
+    let a = (v1 - v0) / (r.t - t0);
+    println!(
+        "free flight 0.3 s: COM acceleration error {:.2e} m/s^2 ({:.4} % of g), angular momentum drift {:.4} %",
+        (a.y + scene.gravity_m_s2).abs().max(a.x.abs()),
+        100.0 * (a.y + scene.gravity_m_s2).abs() / scene.gravity_m_s2,
+        100.0 * (l1 - l0) / l0
+    );
+}

@@ -1,0 +1,99 @@
+//! squatjump's own per-step code makes no heap allocation: a counting global allocator is read
+//! at the boundaries between our work and rapier's pipeline step, over whole rollouts.
+
+mod common;
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use squatjump::rollout::{Rollout, StepPhase};
+use squatjump::{Model, RolloutOptions, StopAt};
+
+struct Counting;
+
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn count() -> usize {
+    ALLOCATIONS.load(Ordering::Relaxed)
+}
+
+#[test]
+fn our_per_step_code_allocates_nothing() {
+    // One test function only: the counter is global to the process.
+    for name in common::SHIPPED {
+        let model = Model::build(&common::scene(name, &[]));
+        let mut r = Rollout::new(
+            &model,
+            RolloutOptions {
+                stop: StopAt::Landing,
+                ..RolloutOptions::default()
+            },
+        );
+        let (mut ours, mut apply, mut rapier, mut steps) = (0usize, 0usize, 0usize, 0usize);
+        let mut toe_off_event = 0usize;
+        loop {
+            let mut marks = [0usize; 3];
+            let start = count();
+            let more = r.step_probed(|phase| match phase {
+                StepPhase::ApplyTorques => marks[0] = count(),
+                StepPhase::PhysicsStart => marks[1] = count(),
+                StepPhase::PhysicsEnd => marks[2] = count(),
+            });
+            let end = count();
+            if marks[0] == 0 {
+                break; // the rollout had already ended: no step was taken
+            }
+            let mine = (marks[0] - start) + (end - marks[2]);
+            if r.toe_off_row() == Some(steps) && toe_off_event == 0 {
+                // The step of toe-off releases the toe slot: `ImpulseJointSet::get_mut` puts
+                // the joint on rapier's list of modified joints (one allocation, once).
+                toe_off_event = mine;
+            } else {
+                ours += mine;
+            }
+            apply += marks[1] - marks[0];
+            rapier += marks[2] - marks[1];
+            steps += 1;
+            if !more {
+                break;
+            }
+        }
+        println!(
+            "{name}: {steps} steps; squatjump's own code {ours} allocations; rapier: {:.2} per \
+             step in its pipeline step, {:.2} per step recording the bodies we put torques on",
+            rapier as f64 / steps as f64,
+            apply as f64 / steps as f64
+        );
+        assert!(steps > 500, "{name}: {steps} steps");
+        assert_eq!(
+            ours, 0,
+            "{name}: squatjump allocated {ours} times in {steps} steps"
+        );
+        assert!(
+            toe_off_event <= 1,
+            "{name}: {toe_off_event} allocations at toe-off"
+        );
+        // Handing torques to rapier costs at most its one modified-body list per step.
+        assert!(
+            apply <= steps,
+            "{name}: {apply} allocations applying torques"
+        );
+    }
+}
