@@ -4,6 +4,7 @@
 use serde::Serialize;
 
 use crate::rollout::{Outcome, RolloutResult};
+use crate::scene::GrfCurve;
 
 /// Hip, knee and ankle values in JSON.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -48,6 +49,11 @@ pub struct RunSummary {
     pub propulsive_time_s: Option<f64>,
     /// Peak vertical GRF over the push-off (from the end of the hold to toe-off), N.
     pub peak_grf_n: Option<f64>,
+    /// Time from the peak vertical GRF to toe-off, s.
+    pub time_of_peak_grf_before_toe_off_s: Option<f64>,
+    /// RMS difference between the simulated vertical GRF and the scene's measured curve
+    /// (aligned at toe-off, over the measured samples the simulation covers), N.
+    pub grf_rmse_n: Option<f64>,
     /// Peak |torque| per joint over the push-off, N m.
     pub peak_torque_nm: Option<JointValues>,
     /// Peak joint power per joint over the push-off, W.
@@ -85,6 +91,41 @@ pub fn push_off_rows(r: &RolloutResult) -> std::ops::Range<usize> {
     start..end.max(start)
 }
 
+/// The JSON summary of a run, with the GRF error against a measured curve if one is given.
+pub fn summarize_against(r: &RolloutResult, measured: Option<&GrfCurve>) -> RunSummary {
+    let mut s = summarize(r);
+    s.grf_rmse_n = measured.and_then(|m| grf_rmse(r, m));
+    s
+}
+
+/// RMS difference between the simulated vertical GRF (linearly interpolated) and a measured
+/// curve whose times are relative to toe-off, over the measured samples that fall within the
+/// simulated record up to toe-off, N. `None` without toe-off or without overlap.
+pub fn grf_rmse(r: &RolloutResult, measured: &GrfCurve) -> Option<f64> {
+    if r.outcome != Outcome::Jumped {
+        return None;
+    }
+    let rec = &r.record[..=r.toe_off?];
+    let t_toe = rec.last()?.t;
+    let (mut sum, mut n) = (0.0, 0usize);
+    for &(t_rel, f) in measured {
+        let t = t_toe + t_rel;
+        if t < rec[0].t || t > t_toe + 1e-12 {
+            continue;
+        }
+        let i = rec.partition_point(|s| s.t < t).min(rec.len() - 1);
+        let sim = if i == 0 {
+            rec[0].grf_y
+        } else {
+            let (a, b) = (&rec[i - 1], &rec[i]);
+            a.grf_y + (b.grf_y - a.grf_y) * (t - a.t) / (b.t - a.t)
+        };
+        sum += (sim - f).powi(2);
+        n += 1;
+    }
+    (n > 0).then(|| (sum / n as f64).sqrt())
+}
+
 /// The JSON summary of a run.
 pub fn summarize(r: &RolloutResult) -> RunSummary {
     let g = r.gravity_m_s2;
@@ -116,6 +157,8 @@ pub fn summarize(r: &RolloutResult) -> RunSummary {
         barbell_vy_toe_off_m_s: toe.and_then(|s| s.barbell_vy),
         propulsive_time_s: toe.map(|s| s.t - r.hold_s),
         peak_grf_n: have_push.then(|| push.iter().map(|s| s.grf_y).fold(f64::MIN, f64::max)),
+        time_of_peak_grf_before_toe_off_s: toe.zip(peak_time(push)).map(|(s, p)| s.t - p),
+        grf_rmse_n: None,
         peak_torque_nm: have_push.then(|| peaks(&|s, i| s.torque[i].abs())),
         peak_power_w: have_push.then(|| peaks(&|s, i| s.power[i])),
         limit_violations: r.limit_violations.clone(),
@@ -124,13 +167,23 @@ pub fn summarize(r: &RolloutResult) -> RunSummary {
     }
 }
 
+/// Time of the largest vertical GRF among the rows (the first, if it repeats).
+fn peak_time(rows: &[crate::rollout::Sample]) -> Option<f64> {
+    rows.iter()
+        .fold(
+            None,
+            |best: Option<&crate::rollout::Sample>, s| match best {
+                Some(b) if b.grf_y >= s.grf_y => Some(b),
+                _ => Some(s),
+            },
+        )
+        .map(|s| s.t)
+}
+
 /// Peak-GRF time and flight figures.
 pub fn extras(r: &RolloutResult) -> RunExtras {
     let push = &r.record[push_off_rows(r)];
-    let peak = push
-        .iter()
-        .max_by(|a, b| a.grf_y.total_cmp(&b.grf_y))
-        .map(|s| s.t);
+    let peak = peak_time(push);
     let flight = match (r.toe_off, r.landing) {
         (Some(a), Some(b)) if r.outcome == Outcome::Jumped => Some(r.record[b].t - r.record[a].t),
         _ => None,

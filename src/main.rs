@@ -4,6 +4,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand, ValueEnum};
+use rayon::prelude::*;
 
 use squatjump::scene::TorqueModel;
 use squatjump::{analysis, output, Model, Override, RolloutOptions, StopAt};
@@ -73,6 +74,16 @@ impl SceneArgs {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Run a scene once per contact setting (in parallel) and compare the force plate and
+    /// the jump side by side. `--contact` takes a comma-separated list here (default: every
+    /// setting of the scene).
+    Compare {
+        #[command(flatten)]
+        scene: SceneArgs,
+        /// Print a JSON array of `run --json` objects, each with a `contact` key.
+        #[arg(long)]
+        json: bool,
+    },
     /// Run one squat jump and print its summary.
     Run {
         #[command(flatten)]
@@ -86,20 +97,57 @@ enum Command {
     },
 }
 
+/// Rollouts that continue through the flight to landing (for the flight time).
+fn landing() -> RolloutOptions {
+    RolloutOptions {
+        stop: StopAt::Landing,
+        ..RolloutOptions::default()
+    }
+}
+
 fn run() -> anyhow::Result<()> {
     let cli = Cli::parse();
     match cli.command {
+        Command::Compare { mut scene, json } => {
+            let contacts = scene.contact.take();
+            let base = squatjump::load_scene(&scene.scene, &scene.overrides())?;
+            let names: Vec<String> = match contacts {
+                None => base.contact_settings.keys().cloned().collect(),
+                Some(list) => list.split(',').map(|n| n.trim().to_string()).collect(),
+            };
+            let measured = squatjump::scene::load_measured_grf(&base)?;
+            // Each setting is the base scene with `--contact NAME` applied, validated as such.
+            let scenes = names
+                .iter()
+                .map(|name| {
+                    let mut overrides = scene.overrides();
+                    overrides.push(Override::Contact(name.clone()));
+                    squatjump::load_scene(&scene.scene, &overrides)
+                })
+                .collect::<Result<Vec<_>, _>>()?;
+            let runs: Vec<output::ContactRun> = scenes
+                .par_iter()
+                .zip(names.par_iter())
+                .map(|(sc, name)| {
+                    let result = squatjump::simulate(&Model::build(sc), landing());
+                    output::ContactRun {
+                        contact: name.clone(),
+                        summary: analysis::summarize_against(&result, measured.as_ref()),
+                    }
+                })
+                .collect();
+            if json {
+                println!("{}", serde_json::to_string_pretty(&runs)?);
+            } else {
+                print!("{}", output::compare_table(&base, &runs));
+            }
+        }
         Command::Run { scene, json, csv } => {
             let sc = squatjump::load_scene(&scene.scene, &scene.overrides())?;
+            let measured = squatjump::scene::load_measured_grf(&sc)?;
             let model = Model::build(&sc);
-            let result = squatjump::simulate(
-                &model,
-                RolloutOptions {
-                    stop: StopAt::Landing,
-                    ..RolloutOptions::default()
-                },
-            );
-            let summary = analysis::summarize(&result);
+            let result = squatjump::simulate(&model, landing());
+            let summary = analysis::summarize_against(&result, measured.as_ref());
             if let Some(path) = csv {
                 output::write_atomic(&path, &output::record_csv(&result.record)?)?;
             }

@@ -49,10 +49,15 @@ pub struct World {
 /// Handles of the model's parts in its [`World`].
 #[derive(Debug, Clone)]
 pub struct Handles {
-    /// The fixed ground / force plate body.
+    /// The fixed ground.
     pub ground: RigidBodyHandle,
-    /// The ground's collider.
-    pub ground_collider: ColliderHandle,
+    /// The compliant force-plate body, with the `CompliantPlate` contact setting.
+    pub plate: Option<RigidBodyHandle>,
+    /// The collider the feet stand on: the ground's top, or the compliant plate. The force
+    /// plate reads its contacts.
+    pub plate_collider: ColliderHandle,
+    /// The model's own bodies (foot, shanks, thighs, upper body, toe links), not the plate.
+    pub segments: Vec<RigidBodyHandle>,
     /// Foot polygon.
     pub foot: RigidBodyHandle,
     /// Shanks.
@@ -187,7 +192,8 @@ pub fn integration_parameters(scene: &Scene) -> IntegrationParameters {
     let substep = scene.integration.dt_s / scene.integration.solver_iterations as f64;
     match scene.contact_model() {
         ContactModel::RapierDefault => {}
-        ContactModel::Rigid => {
+        // The compliant plate carries the compliance in its spring; its contact is rigid.
+        ContactModel::Rigid | ContactModel::CompliantPlate { .. } => {
             // As stiff as the substep allows stably: a quarter of the substep rate, strongly
             // damped, and at most 0.1 mm of uncorrected penetration.
             let f = (0.25 / substep).min(1000.0);
@@ -221,21 +227,59 @@ impl Model {
         let ground_groups =
             InteractionGroups::new(GROUND_GROUP, FOOT_GROUP, InteractionTestMode::And);
 
-        // Ground / force plate: its top surface is y = 0.
+        // Ground and force plate. The plate's top is y = 0 when unloaded; a compliant plate
+        // starts in its static equilibrium under the model, `sink` below, and so does the
+        // model, so that the start is at rest.
         let ground = bodies.insert(RigidBodyBuilder::fixed().build());
-        let ground_collider = colliders.insert_with_parent(
-            ColliderBuilder::cuboid(2.0, 0.5)
-                .translation(vec2(0.0, -0.5))
+        let plate_shape = |half_height: f64| {
+            ColliderBuilder::cuboid(2.0, real(half_height))
+                .translation(vec2(0.0, -half_height))
                 .friction(real(scene.friction))
                 .collision_groups(ground_groups)
-                .build(),
-            ground,
-            &mut bodies,
-        );
+        };
+        let weight = scene.total_mass_kg() * scene.gravity_m_s2;
+        let (plate, plate_collider, sink) = match scene.contact_model() {
+            ContactModel::CompliantPlate {
+                stiffness_n_per_m: k,
+                damping_ns_per_m: c,
+                plate_mass_kg: m,
+            } => {
+                let sink = weight / k;
+                let plate = bodies.insert(
+                    RigidBodyBuilder::dynamic()
+                        .translation(vec2(0.0, -sink))
+                        .additional_mass_properties(MassProperties::new(
+                            Vector::ZERO,
+                            real(m),
+                            real(m * 0.1),
+                        ))
+                        .can_sleep(false)
+                        .build(),
+                );
+                let collider = colliders.insert_with_parent(
+                    plate_shape(0.05).density(0.0).build(),
+                    plate,
+                    &mut bodies,
+                );
+                // Vertical spring-damper; the target pre-loads the plate's own weight.
+                let spring = PrismaticJointBuilder::new(vec2(0.0, 1.0))
+                    .motor_model(MotorModel::ForceBased)
+                    .motor_position(real(m * scene.gravity_m_s2 / k), real(k), real(c))
+                    .contacts_enabled(false);
+                joints.insert(ground, plate, spring, true);
+                (Some(plate), collider, sink)
+            }
+            _ => {
+                let collider =
+                    colliders.insert_with_parent(plate_shape(0.5).build(), ground, &mut bodies);
+                (None, collider, 0.0)
+            }
+        };
+        let down = DVec2::new(0.0, -sink);
 
         let dynamic = |translation: DVec2, angle: f64, com: DVec2, mass: f64, inertia: f64| {
             RigidBodyBuilder::dynamic()
-                .translation(from_d(translation))
+                .translation(from_d(translation + down))
                 .rotation(real(angle))
                 .additional_mass_properties(MassProperties::new(
                     from_d(com),
@@ -398,7 +442,7 @@ impl Model {
             toe_joint_anchors.push(a);
         }
         // The toe tip slides vertically in a slot fixed to the ground, free to rotate.
-        let tip = vec2(f.sole_length_m + t.links as f64 * l, 0.0);
+        let tip = vec2(f.sole_length_m + t.links as f64 * l, -sink);
         // Contacts must stay enabled: a joint with contacts disabled also disables contact
         // between its two bodies, here the last toe link and the ground.
         let slot = PinSlotJointBuilder::new(vec2(0.0, 1.0))
@@ -437,7 +481,12 @@ impl Model {
             world,
             handles: Handles {
                 ground,
-                ground_collider,
+                plate,
+                plate_collider,
+                segments: [foot, shanks, thighs, upper_body]
+                    .into_iter()
+                    .chain(toe.iter().copied())
+                    .collect(),
                 foot,
                 shanks,
                 thighs,

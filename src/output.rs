@@ -10,7 +10,7 @@ use crate::rollout::Sample;
 use crate::scene::{Joint, Scene};
 
 /// The CSV columns, in order (SI units, rad).
-pub const CSV_COLUMNS: [&str; 25] = [
+pub const CSV_COLUMNS: [&str; 26] = [
     "t",
     "hip_angle",
     "knee_angle",
@@ -36,6 +36,7 @@ pub const CSV_COLUMNS: [&str; 25] = [
     "hip_vy",
     "barbell_vy",
     "global_power",
+    "cop_x",
 ];
 
 /// Writes `bytes` to `path` atomically: a temporary file beside it, flushed, then renamed
@@ -92,6 +93,7 @@ pub fn record_csv(record: &[Sample]) -> Result<Vec<u8>> {
         }
         row.push(s.barbell_vy.map_or(String::new(), |v| format!("{v}")));
         row.push(format!("{}", s.global_power));
+        row.push(s.cop_x.map_or(String::new(), |v| format!("{v}")));
         w.write_record(&row).map_err(e)?;
     }
     w.into_inner()
@@ -204,16 +206,20 @@ pub fn human_summary(scene: &Scene, s: &RunSummary, x: &RunExtras) -> String {
         opt(t.peak_grf_n, 1.0, 0),
         "N",
     );
-    let before = match (x.peak_grf_time_s, s.toe_off_time_s) {
-        (Some(p), Some(o)) => Some(o - p),
-        _ => None,
-    };
     line(
         "time of peak GRF before toe-off",
-        opt(before, 1.0, 3),
+        opt(s.time_of_peak_grf_before_toe_off_s, 1.0, 3),
         opt(t.peak_grf_before_toe_off_s, 1.0, 3),
         "s",
     );
+    if scene.measured_grf.is_some() {
+        line(
+            "GRF RMSE against the measured curve",
+            opt(s.grf_rmse_n, 1.0, 1),
+            "-".into(),
+            "N",
+        );
+    }
     for (name, f) in [
         (
             "hip",
@@ -255,4 +261,109 @@ pub fn human_summary(scene: &Scene, s: &RunSummary, x: &RunExtras) -> String {
         "{header}{out}  total mass {:.2} kg, {} steps\n",
         s.total_mass_kg, s.steps
     )
+}
+
+/// One row of a contact comparison: the setting's name and its run summary.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct ContactRun {
+    /// Name of the contact setting.
+    pub contact: String,
+    /// The run's summary (the keys of `run --json`).
+    #[serde(flatten)]
+    pub summary: RunSummary,
+}
+
+/// The contact comparison as a table, one row per setting and the athlete's values last.
+pub fn compare_table(scene: &Scene, runs: &[ContactRun]) -> String {
+    let t = &scene.targets;
+    let mut out = format!(
+        "{} — model {:?}, dt {} s, activation clock {}, hold {} s\n",
+        scene.name,
+        scene.torque_model,
+        scene.integration.dt_s,
+        scene.activation.clock.name(),
+        scene.hold_s
+    );
+    let with_rmse = scene.measured_grf.is_some();
+    out.push_str(&format!(
+        "{:<18} {:>10} {:>8} {:>8} {:>12} {:>10} {:>8} {:>8} {:>9}{}\n",
+        "contact",
+        "outcome",
+        "h (m)",
+        "peak GRF",
+        "peak→toe-off",
+        "push-off",
+        "hip",
+        "knee",
+        "ankle",
+        if with_rmse { "  GRF RMSE" } else { "" }
+    ));
+    let row = |name: &str,
+               outcome: &str,
+               h: Option<f64>,
+               grf: Option<f64>,
+               before: Option<f64>,
+               push: Option<f64>,
+               angles: [Option<f64>; 3],
+               rmse: Option<f64>| {
+        format!(
+            "{:<18} {:>10} {:>8} {:>8} {:>12} {:>10} {:>8} {:>8} {:>9}{}\n",
+            name,
+            outcome,
+            opt(h, 1.0, 3),
+            opt(grf, 1.0, 0),
+            opt(before, 1.0, 3),
+            opt(push, 1.0, 3),
+            opt(angles[0], 1.0, 1),
+            opt(angles[1], 1.0, 1),
+            opt(angles[2], 1.0, 1),
+            if with_rmse {
+                format!(" {:>9}", opt(rmse, 1.0, 1))
+            } else {
+                String::new()
+            }
+        )
+    };
+    out.push_str(&format!(
+        "{:<18} {:>10} {:>8} {:>8} {:>12} {:>10} {:>8} {:>8} {:>9}{}\n",
+        "",
+        "",
+        "m",
+        "N",
+        "s",
+        "s",
+        "deg",
+        "deg",
+        "deg",
+        if with_rmse { "         N" } else { "" }
+    ));
+    for r in runs {
+        let s = &r.summary;
+        let a = s.angles_toe_off_rad;
+        out.push_str(&row(
+            &r.contact,
+            s.outcome.name(),
+            s.jump_height_m,
+            s.peak_grf_n,
+            s.time_of_peak_grf_before_toe_off_s,
+            s.propulsive_time_s,
+            [
+                a.map(|a| deg(a.hip)),
+                a.map(|a| deg(a.knee)),
+                a.map(|a| deg(a.ankle)),
+            ],
+            s.grf_rmse_n,
+        ));
+    }
+    out.push_str(&row(
+        "measured",
+        "",
+        t.jump_height_m,
+        t.peak_grf_n,
+        t.peak_grf_before_toe_off_s,
+        t.propulsive_s,
+        [t.hip_angle_deg, t.knee_angle_deg, t.ankle_angle_deg],
+        None,
+    ));
+    out
 }

@@ -43,6 +43,8 @@ pub struct Sample {
     pub barbell_vy: Option<f64>,
     /// Global power: vertical GRF times COM vertical velocity, W.
     pub global_power: f64,
+    /// Centre of pressure on the plate (x), m; `None` when nothing presses on it.
+    pub cop_x: Option<f64>,
 }
 
 /// How a rollout ended.
@@ -269,7 +271,7 @@ impl<'m> Rollout<'m> {
         let h = &self.model.handles;
         let w = &mut self.world;
         w.colliders.remove(
-            h.ground_collider,
+            h.plate_collider,
             &mut w.islands,
             &mut w.bodies,
             &mut w.soft_bodies,
@@ -283,13 +285,12 @@ impl<'m> Rollout<'m> {
     /// model were thrown as one rigid body (angular velocity about the system COM).
     pub fn throw(&mut self, v: DVec2, omega: f64) {
         let com = DVec2::new(self.kin.com[0], self.kin.com[1]);
-        for (_, rb) in self.world.bodies.iter_mut() {
-            if rb.is_dynamic() {
-                let r = to_d(rb.center_of_mass()) - com;
-                let u = v + DVec2::new(-r.y, r.x) * omega;
-                rb.set_linvel(crate::engine::from_d(u), true);
-                rb.set_angvel(real(omega), true);
-            }
+        for &h in &self.model.handles.segments {
+            let rb = &mut self.world.bodies[h];
+            let r = to_d(rb.center_of_mass()) - com;
+            let u = v + DVec2::new(-r.y, r.x) * omega;
+            rb.set_linvel(crate::engine::from_d(u), true);
+            rb.set_angvel(real(omega), true);
         }
         self.kin = self.kinematics();
     }
@@ -317,10 +318,8 @@ impl<'m> Rollout<'m> {
         let mut v = DVec2::ZERO;
         let mut finite = true;
         let mut max_speed: f64 = 0.0;
-        for (_, rb) in b.iter() {
-            if !rb.is_dynamic() {
-                continue;
-            }
+        for &handle in &h.segments {
+            let rb = &b[handle];
             let mi = float(rb.mass());
             let lv = to_d(rb.linvel());
             c += to_d(rb.center_of_mass()) * mi;
@@ -365,22 +364,29 @@ impl<'m> Rollout<'m> {
         [hip, knee, ankle]
     }
 
-    /// Vertical and horizontal ground reaction on the body, N: contact impulses on the foot
-    /// and toe colliders over the step, plus the toe slot's horizontal force.
-    fn ground_reaction(&self) -> (f64, f64) {
+    /// The force plate: horizontal and vertical ground reaction on the body, N (contact
+    /// impulses on the foot and toe colliders over the step, plus the toe slot's horizontal
+    /// force), and the centre of pressure x, m (`None` without a normal force).
+    fn ground_reaction(&self) -> (f64, f64, Option<f64>) {
         let w = &self.world;
-        let ground = self.model.handles.ground_collider;
+        let plate = self.model.handles.plate_collider;
+        let plate_pose = w.colliders[plate].position();
         let mut impulse = DVec2::ZERO;
-        for pair in w.narrow_phase.contact_pairs_with(ground) {
+        let (mut normal_sum, mut moment) = (0.0, 0.0);
+        for pair in w.narrow_phase.contact_pairs_with(plate) {
             // Force on the body side: the manifold normal points from collider1 outwards.
-            let sign = if pair.collider1 == ground { 1.0 } else { -1.0 };
+            let plate_first = pair.collider1 == plate;
+            let sign = if plate_first { 1.0 } else { -1.0 };
             for m in pair.solver_manifolds() {
                 let n = to_d(m.data.normal);
                 let tangent = DVec2::new(-n.y, n.x);
                 for p in &m.points {
-                    impulse += (n * float(p.data.impulse)
-                        + tangent * float(p.data.tangent_impulse.x))
-                        * sign;
+                    let normal = float(p.data.impulse);
+                    impulse += (n * normal + tangent * float(p.data.tangent_impulse.x)) * sign;
+                    // The contact point on the plate's surface, in the world.
+                    let local = if plate_first { p.local_p1 } else { p.local_p2 };
+                    normal_sum += normal;
+                    moment += normal * float((plate_pose * local).x);
                 }
             }
         }
@@ -396,7 +402,8 @@ impl<'m> Rollout<'m> {
                 fx += float(j.impulses[1]) / (dt / iterations as f64);
             }
         }
-        (fx, impulse.y / dt)
+        let cop = (normal_sum > 0.0).then(|| moment / normal_sum);
+        (fx, impulse.y / dt, cop)
     }
 
     fn track_constraints(&mut self) {
@@ -490,7 +497,7 @@ impl<'m> Rollout<'m> {
         probe(StepPhase::PhysicsEnd);
         self.steps += 1;
         self.t = self.steps as f64 * scene.integration.dt_s;
-        let (grf_x, grf_y) = self.ground_reaction();
+        let (grf_x, grf_y, cop_x) = self.ground_reaction();
         self.kin = self.kinematics();
         let k = self.kin;
         if !k.finite || !grf_y.is_finite() || k.max_speed > 100.0 {
@@ -516,6 +523,7 @@ impl<'m> Rollout<'m> {
             hip_vy: k.hip_vy,
             barbell_vy: k.barbell_vy,
             global_power: grf_y * k.com_v[1],
+            cop_x,
         });
         let row = self.record.len() - 1;
         let pushing = self.t >= scene.hold_s - 1e-12;

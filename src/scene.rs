@@ -317,6 +317,19 @@ pub enum ContactModel {
         /// Damping ratio (1 = critical).
         damping_ratio: f64,
     },
+    /// A force-plate body under the feet, held to the fixed ground by a vertical
+    /// spring-damper (a compliant prismatic joint), with rigid contact on top: a foot-ground
+    /// layer standing for shoe, heel pad and soft tissue. Its static deflection under a weight
+    /// W is W / stiffness.
+    CompliantPlate {
+        /// Vertical stiffness, N/m.
+        stiffness_n_per_m: f64,
+        /// Vertical damping, N s/m.
+        damping_ns_per_m: f64,
+        /// Mass of the plate, kg (its own weight is carried by a pre-load of the spring, so
+        /// that the unloaded plate rests with its top at y = 0).
+        plate_mass_kg: f64,
+    },
 }
 
 /// Which rapier joints join the segments and the toe links (the toe slot is always an
@@ -416,6 +429,9 @@ pub struct SceneOf<S> {
     pub gravity_m_s2: f64,
     /// Integrator settings.
     pub integration: Integration,
+    /// A measured vertical GRF curve (CSV with columns `t`, s relative to toe-off, and
+    /// `grf_y`, N), relative to the scene file; once loaded, the resolved path.
+    pub measured_grf: Option<String>,
     /// The athlete's measured values.
     pub targets: Targets,
 }
@@ -516,6 +532,9 @@ pub fn parse_scene(path: &Path, text: &str, overrides: &[Override]) -> Result<Sc
         flight_limit_damping_nms_per_rad: file.flight_limit_damping_nms_per_rad,
         gravity_m_s2: file.gravity_m_s2,
         integration: file.integration,
+        measured_grf: file
+            .measured_grf
+            .map(|rel| scene_dir(path).join(rel).to_string_lossy().into_owned()),
         targets: file.targets,
     };
     // Validate what the file says before overrides, so that errors name the file.
@@ -541,6 +560,67 @@ pub fn parse_scene(path: &Path, text: &str, overrides: &[Override]) -> Result<Sc
 pub fn load_scene(path: &Path, overrides: &[Override]) -> Result<Scene> {
     let text = read(path)?;
     parse_scene(path, &text, overrides)
+}
+
+/// A measured vertical GRF curve: (time relative to toe-off, s; force, N), in time order.
+pub type GrfCurve = Vec<(f64, f64)>;
+
+/// Reads the scene's measured GRF curve, if it names one: a CSV with a header row and the
+/// columns `t` (s, relative to toe-off) and `grf_y` (N), times strictly increasing.
+pub fn load_measured_grf(scene: &Scene) -> Result<Option<GrfCurve>> {
+    let Some(path) = &scene.measured_grf else {
+        return Ok(None);
+    };
+    let path = Path::new(path);
+    let bad = |line: usize, message: String| Error::Parse {
+        path: path.to_path_buf(),
+        line,
+        col: 1,
+        message,
+    };
+    let text = read(path)?;
+    let mut reader = csv::Reader::from_reader(text.as_bytes());
+    let headers = reader.headers().map_err(|e| bad(1, e.to_string()))?.clone();
+    let col = |name: &str| {
+        headers
+            .iter()
+            .position(|h| h.trim() == name)
+            .ok_or_else(|| {
+                bad(
+                    1,
+                    format!("no column `{name}` (the columns must be t, grf_y)"),
+                )
+            })
+    };
+    let (it, ig) = (col("t")?, col("grf_y")?);
+    let mut curve: GrfCurve = Vec::new();
+    for (i, record) in reader.records().enumerate() {
+        let line = i + 2;
+        let record = record.map_err(|e| bad(line, e.to_string()))?;
+        let num = |j: usize, name: &str| -> Result<f64> {
+            let v: f64 = record
+                .get(j)
+                .unwrap_or("")
+                .trim()
+                .parse()
+                .map_err(|_| bad(line, format!("`{name}` is not a number")))?;
+            if !v.is_finite() {
+                return Err(bad(line, format!("`{name}` is not finite")));
+            }
+            Ok(v)
+        };
+        let (t, f) = (num(it, "t")?, num(ig, "grf_y")?);
+        if let Some(&(t_prev, _)) = curve.last() {
+            if t <= t_prev {
+                return Err(bad(line, format!("t = {t} does not increase")));
+            }
+        }
+        curve.push((t, f));
+    }
+    if curve.len() < 2 {
+        return Err(bad(1, "needs at least two samples".into()));
+    }
+    Ok(Some(curve))
 }
 
 fn apply_override(scene: &mut Scene, o: &Override) -> Result<()> {
@@ -855,19 +935,34 @@ pub fn validate(s: &Scene) -> std::result::Result<(), Invalid> {
         return Err(("contact_settings".into(), "defines no setting".into()));
     }
     for (name, c) in &s.contact_settings {
-        if let ContactModel::Soft {
-            natural_frequency_hz,
-            damping_ratio,
-        } = c
-        {
-            finite_positive(
-                &format!("contact_settings.{name}.natural_frequency_hz"),
-                *natural_frequency_hz,
-            )?;
-            finite_positive(
-                &format!("contact_settings.{name}.damping_ratio"),
-                *damping_ratio,
-            )?;
+        let field = |f: &str| format!("contact_settings.{name}.{f}");
+        match c {
+            ContactModel::Soft {
+                natural_frequency_hz,
+                damping_ratio,
+            } => {
+                finite_positive(&field("natural_frequency_hz"), *natural_frequency_hz)?;
+                finite_positive(&field("damping_ratio"), *damping_ratio)?;
+            }
+            ContactModel::CompliantPlate {
+                stiffness_n_per_m,
+                damping_ns_per_m,
+                plate_mass_kg,
+            } => {
+                finite_positive(&field("stiffness_n_per_m"), *stiffness_n_per_m)?;
+                in_range(&field("damping_ns_per_m"), *damping_ns_per_m, 0.0, 1e7)?;
+                finite_positive(&field("plate_mass_kg"), *plate_mass_kg)?;
+                let sink = s.total_mass_kg() * s.gravity_m_s2 / stiffness_n_per_m;
+                if sink > 0.25 {
+                    return Err((
+                        field("stiffness_n_per_m"),
+                        format!(
+                            "the plate would sink {sink:.3} m under the model's weight; at most 0.25 m"
+                        ),
+                    ));
+                }
+            }
+            ContactModel::Rigid | ContactModel::RapierDefault => {}
         }
     }
     if !s.contact_settings.contains_key(&s.contact) {

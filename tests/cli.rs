@@ -44,6 +44,8 @@ fn run_json_has_exactly_the_documented_keys() {
         "barbell_vy_toe_off_m_s",
         "propulsive_time_s",
         "peak_grf_n",
+        "time_of_peak_grf_before_toe_off_s",
+        "grf_rmse_n",
         "peak_torque_nm",
         "peak_power_w",
         "limit_violations",
@@ -54,6 +56,10 @@ fn run_json_has_exactly_the_documented_keys() {
     assert_eq!(keys, expect);
     assert_eq!(v["outcome"], "jumped");
     assert!(v["barbell_vy_toe_off_m_s"].is_null(), "no barbell in SJbw");
+    assert!(
+        v["grf_rmse_n"].is_null(),
+        "no measured curve in the shipped scenes"
+    );
     let h = v["jump_height_m"].as_f64().unwrap();
     let vy = v["com_vy_toe_off_m_s"].as_f64().unwrap();
     assert!((h - vy * vy / (2.0 * 9.807)).abs() < 1e-12);
@@ -282,4 +288,94 @@ fn bad_overrides_fail_with_a_clear_error() {
     fails_with(&["run", bw, "--contact", "jelly"], &["jelly", "rigid"]);
     fails_with(&["run", bw, "--load=-5"], &["--load"]);
     fails_with(&["run", bw, "--dt", "NaN"], &["integration.dt_s", "finite"]);
+}
+
+#[test]
+fn compare_runs_each_setting_as_run_would() {
+    let bw = scene_path("sj_bw.ron");
+    let bw = bw.to_str().unwrap();
+    let v = json(&[
+        "compare",
+        bw,
+        "--contact",
+        "rigid,compliant-plate",
+        "--json",
+    ]);
+    let runs = v.as_array().unwrap();
+    assert_eq!(runs.len(), 2);
+    for (r, name) in runs.iter().zip(["rigid", "compliant-plate"]) {
+        assert_eq!(r["contact"], name);
+        let mut alone = json(&["run", bw, "--json", "--contact", name]);
+        alone["contact"] = serde_json::Value::String(name.into());
+        assert_eq!(r, &alone, "{name}");
+    }
+    let table = squatjump(&["compare", bw, "--contact", "rigid,soft"]);
+    assert!(table.status.success());
+    let text = stdout(&table);
+    assert!(text.contains("rigid") && text.contains("soft") && text.contains("measured"));
+    fails_with(&["compare", bw, "--contact", "rigid,jelly"], &["jelly"]);
+}
+
+#[test]
+fn switching_contact_on_the_command_line_equals_editing_the_scene() {
+    let dir = scratch("contact_edit");
+    std::fs::copy(
+        scene_path("subject_athlete.ron"),
+        dir.join("subject_athlete.ron"),
+    )
+    .unwrap();
+    let text = std::fs::read_to_string(scene_path("sj_25kg.ron")).unwrap();
+    for name in ["compliant-plate", "soft", "rapier-default"] {
+        let path = dir.join(format!("{name}.ron"));
+        let edited = text.replace("contact: \"rigid\"", &format!("contact: \"{name}\""));
+        assert_ne!(edited, text);
+        std::fs::write(&path, edited).unwrap();
+        let by_file = json(&["run", path.to_str().unwrap(), "--json"]);
+        let by_flag = json(&[
+            "run",
+            scene_path("sj_25kg.ron").to_str().unwrap(),
+            "--json",
+            "--contact",
+            name,
+        ]);
+        assert_eq!(by_file, by_flag, "{name}");
+    }
+}
+
+#[test]
+fn a_measured_grf_curve_is_scored_and_a_broken_one_rejected() {
+    let dir = scratch("measured_grf");
+    std::fs::copy(
+        scene_path("subject_athlete.ron"),
+        dir.join("subject_athlete.ron"),
+    )
+    .unwrap();
+    let text = std::fs::read_to_string(scene_path("sj_bw.ron")).unwrap();
+    let scene = dir.join("with_curve.ron");
+    std::fs::write(
+        &scene,
+        text.replace("measured_grf: None", "measured_grf: Some(\"grf.csv\")"),
+    )
+    .unwrap();
+    // A flat curve at body weight over the last 0.1 s before toe-off.
+    let w = 62.69 * 9.807;
+    let mut csv = String::from("t,grf_y\n");
+    for i in 0..=100 {
+        csv.push_str(&format!("{},{w}\n", -0.1 + i as f64 * 0.001));
+    }
+    std::fs::write(dir.join("grf.csv"), &csv).unwrap();
+    let v = json(&["run", scene.to_str().unwrap(), "--json"]);
+    let rmse = v["grf_rmse_n"].as_f64().expect("an RMSE");
+    assert!(rmse > 100.0, "the push-off is far from body weight: {rmse}");
+    let human = stdout(&squatjump(&["run", scene.to_str().unwrap()]));
+    assert!(human.contains("GRF RMSE"), "{human}");
+    std::fs::write(dir.join("grf.csv"), "t,grf_y\n-0.1,600\n-0.05,abc\n").unwrap();
+    fails_with(&["run", scene.to_str().unwrap()], &["grf.csv:3:", "grf_y"]);
+    std::fs::write(dir.join("grf.csv"), "time,force\n-0.1,600\n").unwrap();
+    fails_with(
+        &["run", scene.to_str().unwrap()],
+        &["grf.csv:1:", "no column `t`"],
+    );
+    std::fs::remove_file(dir.join("grf.csv")).unwrap();
+    fails_with(&["run", scene.to_str().unwrap()], &["grf.csv"]);
 }

@@ -214,16 +214,33 @@ fn every_shipped_scene_jumps_and_loads_jump_lower() {
 }
 
 #[test]
-fn a_run_that_cannot_push_off_is_no_takeoff_not_a_jump() {
-    // Almost no strength: the model sinks or stays on the plate, never "jumps".
-    let sc = scene(
+fn collapse_is_reported_as_a_fall_and_an_explosion_as_divergence() {
+    // Almost no strength: the model sinks into the squat and collapses.
+    let weak = scene(
         "sj_bw.ron",
         &sets(&[
             "subject.generators.strength=(hip: 0.01, knee: 0.01, ankle: 0.01)",
             "integration.end_s=0.6",
         ]),
     );
-    let s = summarize(&run(&sc));
-    assert_ne!(s.outcome, Outcome::Jumped);
+    let s = summarize(&run(&weak));
+    assert_eq!(s.outcome, Outcome::Fell);
     assert!(s.jump_height_m.is_none() && s.toe_off_time_s.is_none());
+    // Absurd strength: bodies exceed 100 m/s within a step of the release.
+    let wild = scene(
+        "sj_bw.ron",
+        &sets(&["subject.generators.strength=(hip: 1e4, knee: 1e4, ankle: 1e4)"]),
+    );
+    let s = summarize(&run(&wild));
+    assert_eq!(s.outcome, Outcome::Diverged);
+    for v in [
+        s.jump_height_m,
+        s.com_vy_toe_off_m_s,
+        s.toe_off_time_s,
+        s.peak_grf_n,
+        s.propulsive_time_s,
+    ] {
+        assert!(v.is_none(), "a diverged run reports no figures: {s:?}");
+    }
+    assert!(s.peak_torque_nm.is_none() && s.angles_toe_off_rad.is_none());
 }

@@ -1,0 +1,187 @@
+//! Contact compliance and the force plate: every setting stands, conserves momentum, and a
+//! more compliant foot-ground layer gives a lower, later GRF peak.
+
+mod common;
+
+use common::{run, scene, sets, SHIPPED};
+use squatjump::analysis::{grf_rmse, net_vertical_impulse, summarize};
+use squatjump::engine::float;
+use squatjump::rollout::Rollout;
+use squatjump::{Model, Outcome, Override, RolloutOptions, StopAt};
+
+const SETTINGS: [&str; 4] = ["rigid", "rapier-default", "soft", "compliant-plate"];
+
+#[test]
+fn standing_still_the_plate_reads_body_weight_on_every_setting() {
+    for name in ["sj_bw.ron", "sj_50kg.ron"] {
+        for contact in SETTINGS {
+            let mut o = sets(&["hold_s=2.0", "integration.end_s=0.6"]);
+            o.push(Override::Contact(contact.into()));
+            let sc = scene(name, &o);
+            let model = Model::build(&sc);
+            let mut r = Rollout::new(
+                &model,
+                RolloutOptions {
+                    stop: StopAt::End,
+                    ..RolloutOptions::default()
+                },
+            );
+            while r.step() {}
+            let w = model.total_mass_kg * sc.gravity_m_s2;
+            for s in r.record.iter().filter(|s| s.t >= 0.2) {
+                assert!(
+                    (s.grf_y - w).abs() <= 0.005 * w,
+                    "{name} {contact}: GRF {} vs weight {w} at t = {}",
+                    s.grf_y,
+                    s.t
+                );
+                // Static equilibrium: the centre of pressure lies under the centre of mass.
+                // (On rapier's soft settings the foot keeps creeping into the plate over the
+                // whole hold, so the model is not static there.)
+                let cop = s.cop_x.expect("COP while standing");
+                let creeping = matches!(contact, "rapier-default" | "soft");
+                assert!(
+                    creeping || (cop - s.com[0]).abs() < 1e-3,
+                    "{name} {contact}: COP {cop} vs COM x {} at t = {}",
+                    s.com[0],
+                    s.t
+                );
+            }
+            if let Some(plate) = model.handles.plate {
+                let k = match sc.contact_model() {
+                    squatjump::scene::ContactModel::CompliantPlate {
+                        stiffness_n_per_m, ..
+                    } => stiffness_n_per_m,
+                    _ => unreachable!(),
+                };
+                let deflection = -float(r.world.bodies[plate].translation().y);
+                let expect = w / k;
+                assert!(
+                    (deflection - expect).abs() <= 0.02 * expect,
+                    "{name}: plate deflection {deflection} m vs W/k = {expect} m"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn impulse_momentum_holds_on_every_setting_and_scene() {
+    for name in SHIPPED {
+        for contact in SETTINGS {
+            let res = run(&scene(name, &[Override::Contact(contact.into())]));
+            assert_eq!(res.outcome, Outcome::Jumped, "{name} {contact}");
+            let to = res.toe_off.unwrap();
+            let impulse = net_vertical_impulse(&res, to);
+            let momentum = res.total_mass_kg * res.record[to].com_v[1];
+            assert!(
+                ((impulse - momentum) / momentum).abs() <= 0.01,
+                "{name} {contact}: integral of (GRF - W) = {impulse} N s, M v = {momentum} N s"
+            );
+        }
+    }
+}
+
+/// Peak vertical GRF over the push-off and its time.
+fn peak(name: &str, overrides: &[Override]) -> (f64, f64) {
+    let res = run(&scene(name, overrides));
+    let s = summarize(&res);
+    let before = s.time_of_peak_grf_before_toe_off_s.expect("jump");
+    (s.peak_grf_n.unwrap(), s.toe_off_time_s.unwrap() - before)
+}
+
+#[test]
+fn a_more_compliant_layer_gives_a_lower_later_grf_peak() {
+    // Rigid, then compliant plates of falling stiffness, each about critically damped.
+    for (name, mass) in [("sj_bw.ron", 62.69), ("sj_25kg.ron", 87.69)] {
+        let mut last = peak(name, &[Override::Contact("rigid".into())]);
+        for k in [50_000.0f64, 20_000.0, 10_000.0] {
+            let c = 2.0 * (k * mass).sqrt();
+            let mut o = sets(&[&format!(
+                "contact_settings.compliant-plate=CompliantPlate(stiffness_n_per_m: {k}, \
+                 damping_ns_per_m: {c}, plate_mass_kg: 1.0)"
+            )]);
+            o.push(Override::Contact("compliant-plate".into()));
+            let p = peak(name, &o);
+            assert!(
+                p.0 < last.0,
+                "{name} k = {k}: peak {} N not below {} N",
+                p.0,
+                last.0
+            );
+            assert!(
+                p.1 > last.1,
+                "{name} k = {k}: peak at {} s not after {} s",
+                p.1,
+                last.1
+            );
+            last = p;
+        }
+    }
+}
+
+#[test]
+fn centre_of_pressure_stays_under_the_foot_and_is_undefined_in_flight() {
+    for name in SHIPPED {
+        for contact in SETTINGS {
+            let sc = scene(name, &[Override::Contact(contact.into())]);
+            let heel = sc
+                .subject
+                .foot
+                .outline
+                .iter()
+                .map(|p| p[0])
+                .fold(f64::MAX, f64::min);
+            let tip = sc.subject.foot.sole_length_m
+                + sc.subject.toe.links as f64 * sc.subject.toe.link_length_m;
+            let res = run(&sc);
+            let to = res.toe_off.unwrap();
+            for s in &res.record[..=to] {
+                if s.grf_y > 1.0 {
+                    let x = s.cop_x.expect("a COP while the plate is loaded");
+                    assert!(
+                        x >= heel - 2e-3 && x <= tip + 2e-3,
+                        "{name} {contact}: COP {x} outside [{heel}, {tip}] at t = {}",
+                        s.t
+                    );
+                }
+            }
+            // In flight nothing presses on the plate: no COP, and a zero force.
+            let flight = res.landing.map_or(res.record.len(), |l| l);
+            for s in &res.record[to + 1..flight] {
+                if s.grf_y == 0.0 {
+                    assert!(
+                        s.cop_x.is_none(),
+                        "{name} {contact}: COP in flight at {}",
+                        s.t
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn grf_rmse_against_a_curve_is_zero_for_itself_and_the_offset_for_a_shifted_one() {
+    let res = run(&scene("sj_bw.ron", &[]));
+    let to = res.toe_off.unwrap();
+    let t_to = res.record[to].t;
+    let own: Vec<(f64, f64)> = res.record[..=to]
+        .iter()
+        .map(|s| (s.t - t_to, s.grf_y))
+        .collect();
+    assert!(grf_rmse(&res, &own).unwrap() < 1e-9);
+    let shifted: Vec<(f64, f64)> = own.iter().map(|&(t, f)| (t, f + 10.0)).collect();
+    assert!((grf_rmse(&res, &shifted).unwrap() - 10.0).abs() < 1e-9);
+    // Between samples the simulated curve is interpolated linearly.
+    let half: Vec<(f64, f64)> = res.record[1..=to]
+        .windows(2)
+        .map(|w| {
+            (
+                0.5 * (w[0].t + w[1].t) - t_to,
+                0.5 * (w[0].grf_y + w[1].grf_y),
+            )
+        })
+        .collect();
+    assert!(grf_rmse(&res, &half).unwrap() < 1e-6);
+}
