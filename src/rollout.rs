@@ -370,7 +370,9 @@ impl<'m> Rollout<'m> {
     fn ground_reaction(&self) -> (f64, f64, Option<f64>) {
         let w = &self.world;
         let plate = self.model.handles.plate_collider;
-        let plate_pose = w.colliders[plate].position();
+        let Some(plate_pose) = w.colliders.get(plate).map(|c| *c.position()) else {
+            return (0.0, 0.0, None); // detached from the ground (free flight)
+        };
         let mut impulse = DVec2::ZERO;
         let (mut normal_sum, mut moment) = (0.0, 0.0);
         for pair in w.narrow_phase.contact_pairs_with(plate) {
