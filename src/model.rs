@@ -364,7 +364,7 @@ impl Model {
                 t.link_mass_kg,
                 t.link_inertia_kg_m2,
             );
-            rb.set_additional_solver_iterations(scene.integration.toe_extra_iterations);
+            rb.set_additional_solver_iterations(scene.integration.toe_extra_iterations.push_off);
             let h = bodies.insert(rb);
             colliders.insert_with_parent(
                 ColliderBuilder::cuboid(real(0.5 * l), real(0.5 * t.link_thickness_m))

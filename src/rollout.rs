@@ -105,6 +105,11 @@ pub enum StepPhase {
     PhysicsStart,
     /// rapier's pipeline step has returned; squatjump measures and records.
     PhysicsEnd,
+    /// Toe-off: squatjump hands rapier the slot release and the flight's toe iterations
+    /// (rapier records the modified joint and bodies).
+    ReleaseStart,
+    /// The release is done.
+    ReleaseEnd,
 }
 
 /// Options of a rollout.
@@ -400,7 +405,7 @@ impl<'m> Rollout<'m> {
                 // the extra toe iterations: divide by that substep. The slot's locked axis is
                 // its frame's y, world +x.
                 let iterations = self.model.params.num_solver_iterations
-                    + self.model.scene.integration.toe_extra_iterations;
+                    + self.model.scene.integration.toe_extra_iterations.push_off;
                 fx += float(j.impulses[1]) / (dt / iterations as f64);
             }
         }
@@ -547,7 +552,9 @@ impl<'m> Rollout<'m> {
                         if self.toe_off_candidate.is_none() {
                             self.toe_off_candidate = Some(row);
                             if self.slot_attached {
+                                probe(StepPhase::ReleaseStart);
                                 self.release_toe_slot();
+                                probe(StepPhase::ReleaseEnd);
                             }
                         }
                     } else {
@@ -615,6 +622,12 @@ impl<'m> Rollout<'m> {
             j.data.set_enabled(false);
         }
         self.slot_attached = false;
+        let extra = self.model.scene.integration.toe_extra_iterations;
+        if extra.flight != extra.push_off {
+            for &link in &h.toe {
+                self.world.bodies[link].set_additional_solver_iterations(extra.flight);
+            }
+        }
         let [hip, knee, ankle] = self.kin.angle;
         self.flight_range = [
             [hip.min(0.6), hip.max(PI)],

@@ -342,6 +342,17 @@ pub enum JointKind {
     Multibody,
 }
 
+/// Extra solver iterations of the toe links (rapier's per-body additional iterations), before
+/// and after toe-off.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ToeIterations {
+    /// During the hold and the push-off.
+    pub push_off: usize,
+    /// In the flight, where the free toe whips round when the posture changes quickly.
+    pub flight: usize,
+}
+
 /// The integrator's settings.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -351,7 +362,7 @@ pub struct Integration {
     /// rapier substeps (solver iterations) per step.
     pub solver_iterations: usize,
     /// Extra solver iterations for the light toe links only.
-    pub toe_extra_iterations: usize,
+    pub toe_extra_iterations: ToeIterations,
     /// Simulated time at which a rollout ends, s.
     pub end_s: f64,
     /// Joint formulation.
@@ -1009,11 +1020,16 @@ pub fn validate(s: &Scene) -> std::result::Result<(), Invalid> {
             format!("must be 1 to 64, got {}", i.solver_iterations),
         ));
     }
-    if i.toe_extra_iterations > 64 {
-        return Err((
-            "integration.toe_extra_iterations".into(),
-            format!("must be 0 to 64, got {}", i.toe_extra_iterations),
-        ));
+    for (name, n) in [
+        ("push_off", i.toe_extra_iterations.push_off),
+        ("flight", i.toe_extra_iterations.flight),
+    ] {
+        if n > 64 {
+            return Err((
+                format!("integration.toe_extra_iterations.{name}"),
+                format!("must be 0 to 64, got {n}"),
+            ));
+        }
     }
     finite_positive("integration.end_s", i.end_s)?;
     in_range(

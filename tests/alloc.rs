@@ -49,25 +49,24 @@ fn our_per_step_code_allocates_nothing() {
         let (mut ours, mut apply, mut rapier, mut steps) = (0usize, 0usize, 0usize, 0usize);
         let mut toe_off_event = 0usize;
         loop {
-            let mut marks = [0usize; 3];
+            let mut marks = [0usize; 5];
             let start = count();
             let more = r.step_probed(|phase| match phase {
                 StepPhase::ApplyTorques => marks[0] = count(),
                 StepPhase::PhysicsStart => marks[1] = count(),
                 StepPhase::PhysicsEnd => marks[2] = count(),
+                StepPhase::ReleaseStart => marks[3] = count(),
+                StepPhase::ReleaseEnd => marks[4] = count(),
             });
             let end = count();
             if marks[0] == 0 {
                 break; // the rollout had already ended: no step was taken
             }
-            let mine = (marks[0] - start) + (end - marks[2]);
-            if r.toe_off_row() == Some(steps) && toe_off_event == 0 {
-                // The step of toe-off releases the toe slot: `ImpulseJointSet::get_mut` puts
-                // the joint on rapier's list of modified joints (one allocation, once).
-                toe_off_event = mine;
-            } else {
-                ours += mine;
-            }
+            // At toe-off rapier records the released slot and the toe links' new iteration
+            // counts on its lists of modified joints and bodies.
+            let release = marks[4] - marks[3];
+            toe_off_event += release;
+            ours += (marks[0] - start) + (end - marks[2]) - release;
             apply += marks[1] - marks[0];
             rapier += marks[2] - marks[1];
             steps += 1;
@@ -77,7 +76,8 @@ fn our_per_step_code_allocates_nothing() {
         }
         println!(
             "{name}: {steps} steps; squatjump's own code {ours} allocations; rapier: {:.2} per \
-             step in its pipeline step, {:.2} per step recording the bodies we put torques on",
+             step in its pipeline step, {:.2} per step recording the bodies we put torques on, \
+             {toe_off_event} at toe-off",
             rapier as f64 / steps as f64,
             apply as f64 / steps as f64
         );
@@ -86,8 +86,9 @@ fn our_per_step_code_allocates_nothing() {
             ours, 0,
             "{name}: squatjump allocated {ours} times in {steps} steps"
         );
+        // A handful, once: the release is a one-off event, not part of every step.
         assert!(
-            toe_off_event <= 1,
+            toe_off_event <= 4,
             "{name}: {toe_off_event} allocations at toe-off"
         );
         // Handing torques to rapier costs at most its one modified-body list per step.
