@@ -1,5 +1,6 @@
-//! Rollout throughput: one rollout of each shipped scene (to toe-off and to landing), building
-//! and cloning the world. Throughput is in physics steps, so criterion reports steps/s.
+//! Rollout throughput: one physics step; one rollout of each shipped scene (to toe-off and to
+//! landing, throughput in steps so criterion reports steps/s); building and cloning the world;
+//! a batch of 64 rollouts on 1 and on 2 threads (throughput in rollouts/s).
 //!
 //! `cargo bench --bench rollout`
 
@@ -49,5 +50,45 @@ fn setup(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, rollouts, setup);
+/// 64 rollouts of SJbw to toe-off, timings drawn by seed, on 1 and on 2 threads.
+fn batches(c: &mut Criterion) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/sj_bw.ron");
+    let scene = load_scene(&path, &[]).unwrap();
+    let timings = squatjump::bench::draw_timings(&scene, 64, 1);
+    let mut g = c.benchmark_group("batch64/toe-off");
+    g.throughput(Throughput::Elements(64));
+    g.sample_size(10);
+    for threads in [1, 2] {
+        g.bench_function(format!("{threads}-thread"), |b| {
+            b.iter(|| {
+                squatjump::bench::run_batch(&scene, &timings, threads, StopAt::ToeOff, &|| {})
+                    .unwrap()
+                    .len()
+            })
+        });
+    }
+    g.finish();
+}
+
+fn step(c: &mut Criterion) {
+    // One physics step in the middle of the SJbw push-off (state advanced to t = 0.15 s).
+    let m = model("sj_bw");
+    let mut g = c.benchmark_group("step");
+    g.bench_function("sj_bw_push_off", |b| {
+        b.iter_batched_ref(
+            || {
+                let mut r = Rollout::new(&m, RolloutOptions::default());
+                while r.t < 0.15 {
+                    r.step();
+                }
+                r
+            },
+            |r| black_box(r.step()),
+            criterion::BatchSize::SmallInput,
+        )
+    });
+    g.finish();
+}
+
+criterion_group!(benches, rollouts, setup, batches, step);
 criterion_main!(benches);

@@ -8,6 +8,7 @@
 
 pub mod actuators;
 pub mod analysis;
+pub mod bench;
 pub mod engine;
 pub mod error;
 pub mod model;

@@ -7,7 +7,7 @@ use clap::{Parser, Subcommand, ValueEnum};
 use rayon::prelude::*;
 
 use squatjump::scene::TorqueModel;
-use squatjump::{analysis, output, Model, Override, RolloutOptions, StopAt};
+use squatjump::{analysis, bench, output, Model, Override, RolloutOptions, StopAt};
 
 #[derive(Parser)]
 #[command(
@@ -72,8 +72,39 @@ impl SceneArgs {
     }
 }
 
+#[derive(Clone, Copy, ValueEnum)]
+enum Until {
+    /// Stop each rollout at toe-off (what searches need).
+    ToeOff,
+    /// Continue through the flight to landing.
+    Landing,
+    /// Run to the scene's end time.
+    End,
+}
+
 #[derive(Subcommand)]
 enum Command {
+    /// Measure rollout throughput: N rollouts with activation timings drawn by seed inside
+    /// the scene's search bounds, on T threads.
+    Bench {
+        #[command(flatten)]
+        scene: SceneArgs,
+        /// Number of rollouts.
+        #[arg(long, default_value_t = 256)]
+        rollouts: usize,
+        /// Threads (default: the machine's cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Where each rollout stops.
+        #[arg(long, value_enum, default_value = "toe-off")]
+        until: Until,
+        /// Seed of the drawn timings.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Print one JSON object instead of the human report.
+        #[arg(long)]
+        json: bool,
+    },
     /// Run a scene once per contact setting (in parallel) and compare the force plate and
     /// the jump side by side. `--contact` takes a comma-separated list here (default: every
     /// setting of the scene).
@@ -97,6 +128,29 @@ enum Command {
     },
 }
 
+fn until_name(u: Until) -> &'static str {
+    match u {
+        Until::ToeOff => "toe-off",
+        Until::Landing => "landing",
+        Until::End => "end",
+    }
+}
+
+/// A progress bar on stderr when it is a terminal; hidden otherwise (CI, pipes).
+fn progress(len: u64, what: &str) -> indicatif::ProgressBar {
+    use std::io::IsTerminal;
+    if !std::io::stderr().is_terminal() {
+        return indicatif::ProgressBar::hidden();
+    }
+    let bar = indicatif::ProgressBar::new(len);
+    if let Ok(style) = indicatif::ProgressStyle::with_template(&format!(
+        "{{bar:40}} {{pos}}/{{len}} {what} {{per_sec}} eta {{eta}}"
+    )) {
+        bar.set_style(style);
+    }
+    bar
+}
+
 /// Rollouts that continue through the flight to landing (for the flight time).
 fn landing() -> RolloutOptions {
     RolloutOptions {
@@ -108,6 +162,40 @@ fn landing() -> RolloutOptions {
 fn run() -> anyhow::Result<()> {
     let cli = Cli::parse();
     match cli.command {
+        Command::Bench {
+            scene,
+            rollouts,
+            threads,
+            until,
+            seed,
+            json,
+        } => {
+            let sc = squatjump::load_scene(&scene.scene, &scene.overrides())?;
+            anyhow::ensure!(rollouts > 0, "--rollouts must be at least 1");
+            let threads = threads
+                .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+            anyhow::ensure!(threads > 0, "--threads must be at least 1");
+            let stop = match until {
+                Until::ToeOff => StopAt::ToeOff,
+                Until::Landing => StopAt::Landing,
+                Until::End => StopAt::End,
+            };
+            let timings = bench::draw_timings(&sc, rollouts, seed);
+            let bar = progress(rollouts as u64, "rollouts");
+            let start = std::time::Instant::now();
+            let timed = bench::run_batch(&sc, &timings, threads, stop, &|| bar.inc(1))?;
+            let wall = start.elapsed().as_secs_f64();
+            bar.finish_and_clear();
+            let report = bench::report(&timed, threads, wall);
+            if json {
+                println!("{}", serde_json::to_string_pretty(&report)?);
+            } else {
+                print!(
+                    "{}",
+                    output::bench_text(&sc, &report, until_name(until), seed)
+                );
+            }
+        }
         Command::Compare { mut scene, json } => {
             let contacts = scene.contact.take();
             let base = squatjump::load_scene(&scene.scene, &scene.overrides())?;

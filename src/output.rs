@@ -367,3 +367,35 @@ pub fn compare_table(scene: &Scene, runs: &[ContactRun]) -> String {
     ));
     out
 }
+
+/// The human report of `squatjump bench`.
+pub fn bench_text(scene: &Scene, r: &crate::bench::BenchReport, until: &str, seed: u64) -> String {
+    format!(
+        "{} — {} rollouts to {until} on {} thread(s), timings drawn with seed {seed}\n\
+         \x20 dt {} s, {} substeps, toe extra iterations {} / {} (push-off / flight)\n\
+         \x20 wall time            {:>10.3} s\n\
+         \x20 rollouts per second  {:>10.1}\n\
+         \x20 steps per second     {:>10.0}\n\
+         \x20 µs per step          {:>10.2}  (one thread)\n\
+         \x20 simulated s / wall s {:>10.2}\n\
+         \x20 one rollout          {:>10.2} ms median, {:.2}–{:.2} ms (10–90 %), {:.0} steps on average\n\
+         \x20 speed-up over 2 s per rollout (original package): {:.0}x\n",
+        scene.name,
+        r.rollouts,
+        r.threads,
+        scene.integration.dt_s,
+        scene.integration.solver_iterations,
+        scene.integration.toe_extra_iterations.push_off,
+        scene.integration.toe_extra_iterations.flight,
+        r.wall_s,
+        r.rollouts_per_s,
+        r.steps_per_s,
+        r.us_per_step,
+        r.sim_s_per_wall_s,
+        r.median_rollout_ms,
+        r.rollout_ms_p10_p90[0],
+        r.rollout_ms_p10_p90[1],
+        r.mean_steps,
+        r.speedup_vs_original,
+    )
+}

@@ -372,6 +372,17 @@ pub struct Integration {
     pub allowed_penetration_m: f64,
 }
 
+/// Bounds of the activation timings that searches (and the throughput benchmark) draw from
+/// (SPEC 10, 11), s.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SearchBounds {
+    /// Ramp (rise) time, [lowest, highest], s.
+    pub ramp_s: [f64; 2],
+    /// Onset delay of knee and ankle, [lowest, highest], s (the hip is the reference, 0).
+    pub onset_s: [f64; 2],
+}
+
 /// The athlete's measured toe-off values for this condition (SPEC 9), where known.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -440,6 +451,8 @@ pub struct SceneOf<S> {
     pub gravity_m_s2: f64,
     /// Integrator settings.
     pub integration: Integration,
+    /// Bounds of the activation timings for searches and benchmarks.
+    pub search_bounds: SearchBounds,
     /// A measured vertical GRF curve (CSV with columns `t`, s relative to toe-off, and
     /// `grf_y`, N), relative to the scene file; once loaded, the resolved path.
     pub measured_grf: Option<String>,
@@ -543,6 +556,7 @@ pub fn parse_scene(path: &Path, text: &str, overrides: &[Override]) -> Result<Sc
         flight_limit_damping_nms_per_rad: file.flight_limit_damping_nms_per_rad,
         gravity_m_s2: file.gravity_m_s2,
         integration: file.integration,
+        search_bounds: file.search_bounds,
         measured_grf: file
             .measured_grf
             .map(|rel| scene_dir(path).join(rel).to_string_lossy().into_owned()),
@@ -1043,6 +1057,12 @@ pub fn validate(s: &Scene) -> std::result::Result<(), Invalid> {
             "integration.end_s".into(),
             "more than 20 million steps: lower end_s or raise dt_s".into(),
         ));
+    }
+    let b = &s.search_bounds;
+    for (name, [lo, hi], min) in [("ramp_s", b.ramp_s, 1e-3), ("onset_s", b.onset_s, 0.0)] {
+        let field = format!("search_bounds.{name}");
+        in_range(&field, lo, min, 10.0)?;
+        in_range(&field, hi, lo, 10.0)?;
     }
     let t = &s.targets;
     for (name, v) in [

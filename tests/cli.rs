@@ -379,3 +379,39 @@ fn a_measured_grf_curve_is_scored_and_a_broken_one_rejected() {
     std::fs::remove_file(dir.join("grf.csv")).unwrap();
     fails_with(&["run", scene.to_str().unwrap()], &["grf.csv"]);
 }
+
+#[test]
+fn bench_reports_throughput_keys() {
+    let v = json(&[
+        "bench",
+        scene_path("sj_25kg.ron").to_str().unwrap(),
+        "--rollouts",
+        "6",
+        "--threads",
+        "2",
+        "--json",
+    ]);
+    for k in [
+        "rollouts",
+        "threads",
+        "wall_s",
+        "rollouts_per_s",
+        "steps_per_s",
+        "us_per_step",
+        "sim_s_per_wall_s",
+        "median_rollout_ms",
+    ] {
+        assert!(v[k].is_number(), "{k}: {v}");
+    }
+    assert_eq!(v["rollouts"], 6);
+    assert_eq!(v["threads"], 2);
+    fails_with(
+        &[
+            "bench",
+            scene_path("sj_25kg.ron").to_str().unwrap(),
+            "--rollouts",
+            "0",
+        ],
+        &["--rollouts"],
+    );
+}
