@@ -14,7 +14,7 @@ pub use rapier2d as rapier;
 pub use rapier2d_f64 as rapier;
 
 pub use rapier::math::glamx::DVec2;
-pub use rapier::math::{Real, Vector};
+pub use rapier::math::{Real, Rotation, Vector};
 
 /// Name of the scalar rapier runs in ("f64" or "f32").
 pub const PRECISION: &str = if std::mem::size_of::<Real>() == 8 {
@@ -51,4 +51,19 @@ pub fn to_d(v: Vector) -> DVec2 {
 #[inline]
 pub fn from_d(v: DVec2) -> Vector {
     vec2(v.x, v.y)
+}
+
+/// Cosine and sine of the angle from rotation `a` to rotation `b` (b - a), in f64.
+#[inline]
+pub fn relative_cos_sin(a: &Rotation, b: &Rotation) -> (f64, f64) {
+    let (ca, sa) = (a.cos() as f64, a.sin() as f64);
+    let (cb, sb) = (b.cos() as f64, b.sin() as f64);
+    (ca * cb + sa * sb, ca * sb - sa * cb)
+}
+
+/// The angle from rotation `a` to rotation `b`, wrapped to (-pi, pi], rad: one `atan2`.
+#[inline]
+pub fn relative_angle(a: &Rotation, b: &Rotation) -> f64 {
+    let (c, s) = relative_cos_sin(a, b);
+    s.atan2(c)
 }

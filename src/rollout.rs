@@ -8,9 +8,9 @@
 use std::f64::consts::PI;
 
 use crate::engine::rapier::prelude::*;
-use crate::engine::{float, real, to_d, DVec2};
+use crate::engine::{float, real, relative_angle, relative_cos_sin, to_d, DVec2};
 
-use crate::model::{joint_angles, wrap_angle, JointAnchors, Model, World};
+use crate::model::{JointAnchors, Model, World};
 use crate::scene::{Joint, Joints, ANKLE_LIMIT_RAD};
 
 /// One row of the record: the state at the end of a step, and the torques, activations and
@@ -168,7 +168,8 @@ struct Kinematics {
     com_v: [f64; 2],
     hip_vy: f64,
     barbell_vy: Option<f64>,
-    phi_upper: f64,
+    /// Sine of the upper body's angle: positive while it points above horizontal.
+    upper_sin: f64,
     finite: bool,
     max_speed: f64,
 }
@@ -247,7 +248,7 @@ impl<'m> Rollout<'m> {
                 com_v: [0.0; 2],
                 hip_vy: 0.0,
                 barbell_vy: None,
-                phi_upper: 0.0,
+                upper_sin: 1.0,
                 finite: true,
                 max_speed: 0.0,
             },
@@ -305,12 +306,20 @@ impl<'m> Rollout<'m> {
         let b = &self.world.bodies;
         let (foot, shanks, thighs, upper) =
             (&b[h.foot], &b[h.shanks], &b[h.thighs], &b[h.upper_body]);
-        let angle = joint_angles(
-            float(foot.rotation().angle()),
-            float(shanks.rotation().angle()),
-            float(thighs.rotation().angle()),
-            float(upper.rotation().angle()),
+        // Joint angles from relative rotations (SPEC 1; see `model`): one atan2 each.
+        let (foot_r, shanks_r, thighs_r, upper_r) = (
+            foot.rotation(),
+            shanks.rotation(),
+            thighs.rotation(),
+            upper.rotation(),
         );
+        let (c, s) = relative_cos_sin(foot_r, shanks_r);
+        let angle = Joints {
+            hip: PI + relative_angle(thighs_r, upper_r),
+            knee: PI + relative_angle(thighs_r, shanks_r),
+            // (shank - foot) - pi/2: rotate (cos, sin) by -pi/2.
+            ankle: (-c).atan2(s),
+        };
         let (wf, ws, wt, wu) = (
             float(foot.angvel()),
             float(shanks.angvel()),
@@ -345,7 +354,7 @@ impl<'m> Rollout<'m> {
             com_v: [v.x / m, v.y / m],
             hip_vy: float(upper.velocity_at_point(hip_world).y),
             barbell_vy,
-            phi_upper: float(upper.rotation().angle()),
+            upper_sin: float(upper_r.sin()),
             finite,
             max_speed,
         }
@@ -428,9 +437,7 @@ impl<'m> Rollout<'m> {
             } else {
                 c.toe_gap_m = c.toe_gap_m.max(gap);
             }
-            let bend = wrap_angle(float(
-                b[a.body2].rotation().angle() - b[a.body1].rotation().angle(),
-            ));
+            let bend = relative_angle(b[a.body1].rotation(), b[a.body2].rotation());
             c.toe_bend_rad = c.toe_bend_rad.max(bend.abs());
         }
     }
@@ -539,7 +546,7 @@ impl<'m> Rollout<'m> {
                 if pushing && self.toe_off_candidate.is_none() {
                     self.flag_limits();
                 }
-                let upright = k.phi_upper > 0.0 && k.phi_upper < PI;
+                let upright = k.upper_sin > 0.0;
                 if k.com[1] < 0.5 * self.start_com_y || !upright {
                     self.outcome = Some(Outcome::Fell);
                     return false;
