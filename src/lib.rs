@@ -15,6 +15,7 @@ pub mod model;
 pub mod output;
 pub mod rollout;
 pub mod scene;
+pub mod search;
 
 pub use error::{Error, Result};
 pub use model::Model;

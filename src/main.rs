@@ -7,6 +7,7 @@ use clap::{Parser, Subcommand, ValueEnum};
 use rayon::prelude::*;
 
 use squatjump::scene::TorqueModel;
+use squatjump::search::{self, Goal, Method, ScoreTerm, SearchOptions};
 use squatjump::{analysis, bench, output, Model, Override, RolloutOptions, StopAt};
 
 #[derive(Parser)]
@@ -82,8 +83,102 @@ enum Until {
     End,
 }
 
+#[derive(Clone, Copy, ValueEnum)]
+enum MethodArg {
+    /// Every point of a grid (exhaustive).
+    Grid,
+    /// Simulated annealing (SPEC 10's original method).
+    Sa,
+    /// CMA-ES.
+    Cmaes,
+}
+
+/// Settings shared by `match` and `optimize`.
+#[derive(clap::Args)]
+struct SearchArgs {
+    #[command(flatten)]
+    scene: SceneArgs,
+    /// Search method.
+    #[arg(long, value_enum, default_value = "cmaes")]
+    method: MethodArg,
+    /// Seed of every random draw.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Most evaluations (objective calls).
+    #[arg(long, default_value_t = 20_000)]
+    budget: usize,
+    /// Threads (default: the machine's cores). The result does not depend on it.
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Print one JSON object instead of the human summary.
+    #[arg(long)]
+    json: bool,
+    /// Also write the JSON result to this file.
+    #[arg(long, value_name = "FILE")]
+    out: Option<PathBuf>,
+    /// Write the scene with the best timings found, runnable with `squatjump run`.
+    #[arg(long, value_name = "FILE")]
+    write_scene: Option<PathBuf>,
+    /// Save the search state to this file (atomically, every --checkpoint-every-s).
+    #[arg(long, value_name = "FILE")]
+    checkpoint: Option<PathBuf>,
+    /// Seconds between checkpoint saves.
+    #[arg(long, default_value_t = 2.0)]
+    checkpoint_every_s: f64,
+    /// Continue the search saved in this checkpoint (and keep saving to it unless
+    /// --checkpoint names another file).
+    #[arg(long, value_name = "FILE")]
+    resume: Option<PathBuf>,
+    /// Stop after this many evaluations as if interrupted, saving the checkpoint (for tests).
+    #[arg(long, hide = true)]
+    stop_after: Option<usize>,
+    /// Grid: step, ms.
+    #[arg(long, default_value_t = 1)]
+    grid_step_ms: u32,
+    /// Grid: only within this many ms of the scene's timings (default: the whole bounds).
+    #[arg(long)]
+    window_ms: Option<u32>,
+    /// Simulated annealing: initial temperature.
+    #[arg(long, default_value_t = 10.0)]
+    sa_t0: f64,
+    /// Simulated annealing: cooling fraction per temperature (default 0.1 for match, 0.2
+    /// for optimize).
+    #[arg(long)]
+    sa_cooling: Option<f64>,
+    /// Simulated annealing: candidates per variable and temperature.
+    #[arg(long, default_value_t = 50)]
+    sa_per_variable: usize,
+    /// Simulated annealing: stop below this temperature.
+    #[arg(long, default_value_t = 0.01)]
+    sa_t_min: f64,
+    /// CMA-ES: population size. The toe-off score is rugged (toe-off falls on whole steps),
+    /// and a population of 24 beats the textbook 4 + 3 ln n = 8 on it (README).
+    #[arg(long, default_value_t = 24)]
+    population: usize,
+    /// CMA-ES: initial step size, as a fraction of each range.
+    #[arg(long, default_value_t = 0.3)]
+    sigma: f64,
+}
+
 #[derive(Subcommand)]
 enum Command {
+    /// Find the activation timings whose toe-off matches the measured one (SPEC 10).
+    Match {
+        #[command(flatten)]
+        search: SearchArgs,
+        /// Quantities to score (default: the scene's `match_score`): hip_angle,
+        /// knee_angle, ankle_angle, hip_vy, com_vy, barbell_vy.
+        #[arg(long, value_delimiter = ',')]
+        score: Vec<String>,
+    },
+    /// Find the activation timings that maximise the jump height (SPEC 11).
+    Optimize {
+        #[command(flatten)]
+        search: SearchArgs,
+        /// Also search the three initial activation levels (0.001 to 1).
+        #[arg(long)]
+        initial_activation: bool,
+    },
     /// Measure rollout throughput: N rollouts with activation timings drawn by seed inside
     /// the scene's search bounds, on T threads.
     Bench {
@@ -159,6 +254,158 @@ fn landing() -> RolloutOptions {
     }
 }
 
+/// The result of `match` / `optimize --json`.
+#[derive(serde::Serialize)]
+struct SearchReport {
+    method: &'static str,
+    seed: u64,
+    best_variables: std::collections::BTreeMap<String, f64>,
+    best_score: f64,
+    jump_height_m: Option<f64>,
+    evaluations: usize,
+    rollouts: usize,
+    wall_s: f64,
+    evaluations_per_s: f64,
+    interrupted: bool,
+    best_run: analysis::RunSummary,
+}
+
+fn run_search(
+    sc: &squatjump::Scene,
+    goal: Goal,
+    a: &SearchArgs,
+    initial_activation: bool,
+) -> anyhow::Result<()> {
+    let vars = search::variables(sc, &goal, initial_activation);
+    let method = match a.method {
+        MethodArg::Grid => Method::Grid {
+            step: a.grid_step_ms,
+            window: a.window_ms,
+        },
+        MethodArg::Sa => Method::Annealing {
+            t0: a.sa_t0,
+            cooling: a.sa_cooling.unwrap_or(match goal {
+                Goal::Match(_) => 0.1,
+                Goal::Optimize => 0.2,
+            }),
+            per_variable: a.sa_per_variable,
+            t_min: a.sa_t_min,
+        },
+        MethodArg::Cmaes => Method::Cmaes {
+            population: Some(a.population),
+            sigma: a.sigma,
+        },
+    };
+    if let Method::Grid { step, window } = &method {
+        let n = search::grid_points(sc, &vars, *step, *window);
+        anyhow::ensure!(
+            n <= a.budget,
+            "the grid has {n} points, over the budget of {}: narrow it (--window-ms, \
+             --grid-step-ms) or raise --budget",
+            a.budget
+        );
+    }
+    anyhow::ensure!(a.budget > 0, "--budget must be at least 1");
+    let resume = match &a.resume {
+        None => None,
+        Some(path) => {
+            let text = std::fs::read_to_string(path)
+                .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+            Some(
+                serde_json::from_str::<search::Checkpoint>(&text)
+                    .map_err(|e| anyhow::anyhow!("{}: not a checkpoint: {e}", path.display()))?,
+            )
+        }
+    };
+    let checkpoint = a
+        .checkpoint
+        .clone()
+        .or_else(|| a.resume.clone())
+        .map(|p| (p, a.checkpoint_every_s));
+    let threads = a
+        .threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let options = SearchOptions {
+        method,
+        seed: a.seed,
+        budget: a.budget,
+        threads,
+        checkpoint,
+        resume,
+        stop_after: a.stop_after,
+    };
+    let bar = progress(a.budget as u64, "evaluations");
+    let result = search::search(sc, &vars, &goal, &options, &|n, best| {
+        bar.set_position(n as u64);
+        bar.set_message(format!("best {best:.4}"));
+    })?;
+    bar.finish_and_clear();
+    let best_scene = search::apply(sc, &vars, &result.best_x);
+    let best = squatjump::simulate(&Model::build(&best_scene), landing());
+    let best_run = analysis::summarize(&best);
+    let report = SearchReport {
+        method: options.method.name(),
+        seed: a.seed,
+        best_variables: vars
+            .iter()
+            .zip(&result.best_x)
+            .map(|(v, x)| (v.name.clone(), *x))
+            .collect(),
+        best_score: result.best_score,
+        jump_height_m: best_run.jump_height_m,
+        evaluations: result.evaluations,
+        rollouts: result.rollouts,
+        wall_s: result.wall_s,
+        evaluations_per_s: result.evaluations as f64 / result.wall_s.max(1e-9),
+        interrupted: result.interrupted,
+        best_run,
+    };
+    let json = serde_json::to_string_pretty(&report)?;
+    if let Some(path) = &a.out {
+        output::write_atomic(path, json.as_bytes())?;
+    }
+    if let Some(path) = &a.write_scene {
+        output::write_atomic(path, squatjump::scene::to_ron(&best_scene)?.as_bytes())?;
+    }
+    if a.json {
+        println!("{json}");
+    } else {
+        let kind = match goal {
+            Goal::Match(_) => "matching (SPEC 10 score, deg)",
+            Goal::Optimize => {
+                "jump-height optimisation (score: -h in cm, 10 cm off per limit violation)"
+            }
+        };
+        println!(
+            "{} — {kind} by {}, seed {}{}",
+            sc.name,
+            report.method,
+            a.seed,
+            if result.interrupted {
+                " (interrupted: resume from the checkpoint)"
+            } else {
+                ""
+            }
+        );
+        println!(
+            "  {} evaluations ({} rollouts) in {:.2} s, {:.0} evaluations/s, {threads} thread(s)",
+            report.evaluations, report.rollouts, report.wall_s, report.evaluations_per_s
+        );
+        println!("  best score {:.4}", report.best_score);
+        for (v, x) in vars.iter().zip(&result.best_x) {
+            match v.part {
+                search::Part::Initial => println!("  {:<16} {:>8.3}", v.name, x),
+                _ => println!("  {:<16} {:>8.1} ms", v.name, x * 1e3),
+            }
+        }
+        print!(
+            "{}",
+            output::human_summary(&best_scene, &report.best_run, &analysis::extras(&best))
+        );
+    }
+    Ok(())
+}
+
 fn run() -> anyhow::Result<()> {
     let cli = Cli::parse();
     match cli.command {
@@ -229,6 +476,33 @@ fn run() -> anyhow::Result<()> {
             } else {
                 print!("{}", output::compare_table(&base, &runs));
             }
+        }
+        Command::Match { search, score } => {
+            let sc = squatjump::load_scene(&search.scene.scene, &search.scene.overrides())?;
+            let terms = if score.is_empty() {
+                sc.match_score.clone()
+            } else {
+                score
+                    .iter()
+                    .map(|n| {
+                        ScoreTerm::parse(n).ok_or_else(|| {
+                            anyhow::anyhow!(
+                                "--score: `{n}` is none of hip_angle, knee_angle, ankle_angle, \
+                                 hip_vy, com_vy, barbell_vy"
+                            )
+                        })
+                    })
+                    .collect::<anyhow::Result<Vec<_>>>()?
+            };
+            squatjump::search::check_targets(&sc, &terms)?;
+            run_search(&sc, Goal::Match(terms), &search, false)?;
+        }
+        Command::Optimize {
+            search,
+            initial_activation,
+        } => {
+            let sc = squatjump::load_scene(&search.scene.scene, &search.scene.overrides())?;
+            run_search(&sc, Goal::Optimize, &search, initial_activation)?;
         }
         Command::Run { scene, json, csv } => {
             let sc = squatjump::load_scene(&scene.scene, &scene.overrides())?;

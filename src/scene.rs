@@ -451,8 +451,12 @@ pub struct SceneOf<S> {
     pub gravity_m_s2: f64,
     /// Integrator settings.
     pub integration: Integration,
-    /// Bounds of the activation timings for searches and benchmarks.
+    /// Bounds of the activation timings for matching (SPEC 10) and for the benchmark.
     pub search_bounds: SearchBounds,
+    /// Bounds of the activation timings for the jump-height optimisation (SPEC 11).
+    pub optimize_bounds: SearchBounds,
+    /// The toe-off quantities the matching score compares (SPEC 10).
+    pub match_score: Vec<crate::search::ScoreTerm>,
     /// A measured vertical GRF curve (CSV with columns `t`, s relative to toe-off, and
     /// `grf_y`, N), relative to the scene file; once loaded, the resolved path.
     pub measured_grf: Option<String>,
@@ -557,6 +561,8 @@ pub fn parse_scene(path: &Path, text: &str, overrides: &[Override]) -> Result<Sc
         gravity_m_s2: file.gravity_m_s2,
         integration: file.integration,
         search_bounds: file.search_bounds,
+        optimize_bounds: file.optimize_bounds,
+        match_score: file.match_score,
         measured_grf: file
             .measured_grf
             .map(|rel| scene_dir(path).join(rel).to_string_lossy().into_owned()),
@@ -1058,11 +1064,15 @@ pub fn validate(s: &Scene) -> std::result::Result<(), Invalid> {
             "more than 20 million steps: lower end_s or raise dt_s".into(),
         ));
     }
-    let b = &s.search_bounds;
-    for (name, [lo, hi], min) in [("ramp_s", b.ramp_s, 1e-3), ("onset_s", b.onset_s, 0.0)] {
-        let field = format!("search_bounds.{name}");
-        in_range(&field, lo, min, 10.0)?;
-        in_range(&field, hi, lo, 10.0)?;
+    for (which, b) in [
+        ("search_bounds", &s.search_bounds),
+        ("optimize_bounds", &s.optimize_bounds),
+    ] {
+        for (name, [lo, hi], min) in [("ramp_s", b.ramp_s, 1e-3), ("onset_s", b.onset_s, 0.0)] {
+            let field = format!("{which}.{name}");
+            in_range(&field, lo, min, 10.0)?;
+            in_range(&field, hi, lo, 10.0)?;
+        }
     }
     let t = &s.targets;
     for (name, v) in [
@@ -1103,6 +1113,36 @@ pub fn validate(s: &Scene) -> std::result::Result<(), Invalid> {
 /// The directory a scene path refers to for relative files.
 pub fn scene_dir(path: &Path) -> PathBuf {
     path.parent().unwrap_or(Path::new(".")).to_path_buf()
+}
+
+/// A loaded scene as RON text, with its subject written out inline: a file `squatjump run`
+/// reads back to the same scene.
+pub fn to_ron(scene: &Scene) -> Result<String> {
+    let file: SceneFile = SceneOf {
+        name: scene.name.clone(),
+        subject: SubjectSource::Inline(Box::new(scene.subject.clone())),
+        barbell: scene.barbell,
+        start_posture: scene.start_posture,
+        torque_model: scene.torque_model,
+        activation: scene.activation,
+        hold_s: scene.hold_s,
+        contact: scene.contact.clone(),
+        contact_settings: scene.contact_settings.clone(),
+        friction: scene.friction,
+        toe_off_threshold_n: scene.toe_off_threshold_n,
+        toe_off_confirm_s: scene.toe_off_confirm_s,
+        flight_limit_stiffness_nm_per_rad: scene.flight_limit_stiffness_nm_per_rad,
+        flight_limit_damping_nms_per_rad: scene.flight_limit_damping_nms_per_rad,
+        gravity_m_s2: scene.gravity_m_s2,
+        integration: scene.integration,
+        search_bounds: scene.search_bounds,
+        optimize_bounds: scene.optimize_bounds,
+        match_score: scene.match_score.clone(),
+        measured_grf: scene.measured_grf.clone(),
+        targets: scene.targets,
+    };
+    ron::ser::to_string_pretty(&file, ron::ser::PrettyConfig::default())
+        .map_err(|e| Error::Output(format!("scene as RON: {e}")))
 }
 
 #[cfg(test)]

@@ -415,3 +415,113 @@ fn bench_reports_throughput_keys() {
         &["--rollouts"],
     );
 }
+
+#[test]
+fn match_and_optimize_report_write_a_runnable_scene_and_resume() {
+    let dir = scratch("search_cli");
+    let bw = scene_path("sj_bw.ron");
+    let bw = bw.to_str().unwrap();
+    let written = dir.join("best.ron");
+    let out = dir.join("result.json");
+    let v = json(&[
+        "match",
+        bw,
+        "--budget",
+        "48",
+        "--threads",
+        "2",
+        "--json",
+        "--write-scene",
+        written.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    for k in [
+        "best_variables",
+        "best_score",
+        "jump_height_m",
+        "evaluations",
+        "wall_s",
+        "evaluations_per_s",
+        "method",
+        "seed",
+        "best_run",
+    ] {
+        assert!(!v[k].is_null(), "{k}: {v}");
+    }
+    assert_eq!(v["method"], "cmaes");
+    assert_eq!(v["best_variables"].as_object().unwrap().len(), 5);
+    let saved: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert_eq!(saved, v);
+    // The written scene runs to the reported best run.
+    let again = json(&["run", written.to_str().unwrap(), "--json"]);
+    assert_eq!(again, v["best_run"]);
+    // Optimisation with the initial activations as variables.
+    let o = json(&[
+        "optimize",
+        bw,
+        "--budget",
+        "30",
+        "--method",
+        "sa",
+        "--sa-per-variable",
+        "3",
+        "--initial-activation",
+        "--json",
+    ]);
+    assert_eq!(o["best_variables"].as_object().unwrap().len(), 8);
+    let h = o["jump_height_m"].as_f64().unwrap();
+    let broken = !o["best_run"]["limit_violations"]
+        .as_array()
+        .unwrap()
+        .is_empty();
+    let expect = -100.0 * (h - if broken { 0.10 } else { 0.0 });
+    assert!(
+        (o["best_score"].as_f64().unwrap() - expect).abs() < 1e-9,
+        "{o}"
+    );
+    // Interrupted and resumed through the CLI: the same answer as in one go.
+    let cp = dir.join("cp.json");
+    let args = [
+        "match",
+        bw,
+        "--method",
+        "sa",
+        "--sa-per-variable",
+        "5",
+        "--budget",
+        "120",
+        "--json",
+    ];
+    let whole = json(&args);
+    let mut part = args.to_vec();
+    part.extend(["--checkpoint", cp.to_str().unwrap(), "--stop-after", "60"]);
+    let first = json(&part);
+    assert_eq!(first["interrupted"], true);
+    let mut rest = args.to_vec();
+    rest.extend(["--resume", cp.to_str().unwrap()]);
+    let resumed = json(&rest);
+    assert_eq!(resumed["best_variables"], whole["best_variables"]);
+    assert_eq!(resumed["best_score"], whole["best_score"]);
+    // Errors: an unknown score term, a grid over the budget, a broken checkpoint.
+    fails_with(&["match", bw, "--score", "hip_angle,elbow"], &["elbow"]);
+    fails_with(
+        &["match", bw, "--method", "grid", "--budget", "100"],
+        &["grid has", "budget"],
+    );
+    std::fs::write(&cp, "{ not json").unwrap();
+    fails_with(
+        &["match", bw, "--resume", cp.to_str().unwrap()],
+        &["cp.json", "checkpoint"],
+    );
+    fails_with(
+        &[
+            "match",
+            scene_path("sj_50kg.ron").to_str().unwrap(),
+            "--score",
+            "hip_vy",
+        ],
+        &["HipVy"],
+    );
+}

@@ -1,0 +1,828 @@
+//! Searches over activation timings: matching a measured toe-off (SPEC 10) and maximising the
+//! jump height (SPEC 11), by exhaustive grid, simulated annealing or CMA-ES.
+//!
+//! Candidates are evaluated in parallel in batches; every random draw happens in the
+//! sequential driver and results come back in batch order, so a seed gives the same answer
+//! whatever the thread count. Rollouts stop at toe-off, which is all a score needs. Every
+//! evaluated point is kept (so repeated points cost nothing) and can be checkpointed
+//! atomically; resuming replays the deterministic search, answering from the checkpoint,
+//! and so ends exactly where an uninterrupted run ends.
+
+use std::collections::HashMap;
+use std::path::PathBuf;
+use std::time::Instant;
+
+use rand_chacha::rand_core::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::analysis::summarize;
+use crate::error::{Error, Result};
+use crate::model::Model;
+use crate::rollout::{simulate, Outcome, RolloutOptions, StopAt};
+use crate::scene::{Joint, Scene};
+
+/// A quantity of the SPEC 10 matching score.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum ScoreTerm {
+    /// Hip angle at toe-off (deg).
+    HipAngle,
+    /// Knee angle at toe-off (deg).
+    KneeAngle,
+    /// Ankle angle at toe-off (deg).
+    AnkleAngle,
+    /// Hip vertical velocity at toe-off (m/s, weight 50).
+    HipVy,
+    /// System COM vertical velocity at toe-off (m/s, weight 50).
+    ComVy,
+    /// Barbell vertical velocity at toe-off (m/s, weight 50).
+    BarbellVy,
+}
+
+impl ScoreTerm {
+    /// Parses a command-line name (`hip_angle`, `com_vy`, ...).
+    pub fn parse(name: &str) -> Option<ScoreTerm> {
+        Some(match name.trim() {
+            "hip_angle" => ScoreTerm::HipAngle,
+            "knee_angle" => ScoreTerm::KneeAngle,
+            "ankle_angle" => ScoreTerm::AnkleAngle,
+            "hip_vy" => ScoreTerm::HipVy,
+            "com_vy" => ScoreTerm::ComVy,
+            "barbell_vy" => ScoreTerm::BarbellVy,
+            _ => return None,
+        })
+    }
+}
+
+/// What a search looks for.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Goal {
+    /// Minimise the SPEC 10 score against the scene's targets over these terms.
+    Match(Vec<ScoreTerm>),
+    /// Maximise the jump height (SPEC 11), 0.10 m off for an anatomical-limit violation.
+    Optimize,
+}
+
+/// Which part of a generator's activation a variable sets.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum Part {
+    /// Ramp (rise) time, s.
+    Ramp,
+    /// Onset delay, s.
+    Onset,
+    /// Initial activation a0.
+    Initial,
+}
+
+/// One searched variable: a joint's ramp, onset or initial activation, and its bounds.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Variable {
+    /// Name in outputs, e.g. `knee_onset_s`.
+    pub name: String,
+    /// The joint.
+    #[serde(skip)]
+    pub joint: Joint,
+    /// The part.
+    pub part: Part,
+    /// Lowest value.
+    pub lo: f64,
+    /// Highest value.
+    pub hi: f64,
+    /// Resolution of the grid and of simulated annealing's draws (1 ms for times).
+    pub resolution: f64,
+}
+
+/// The variables of a search: ramps of the three joints, onsets of knee and ankle (the hip is
+/// the reference, onset 0), and with `initial_activation` the three initial levels.
+pub fn variables(scene: &Scene, goal: &Goal, initial_activation: bool) -> Vec<Variable> {
+    let b = match goal {
+        Goal::Match(_) => scene.search_bounds,
+        Goal::Optimize => scene.optimize_bounds,
+    };
+    let mut v = Vec::new();
+    for j in Joint::ALL {
+        v.push(Variable {
+            name: format!("{}_ramp_s", j.name()),
+            joint: j,
+            part: Part::Ramp,
+            lo: b.ramp_s[0],
+            hi: b.ramp_s[1],
+            resolution: 1e-3,
+        });
+        if j != Joint::Hip {
+            v.push(Variable {
+                name: format!("{}_onset_s", j.name()),
+                joint: j,
+                part: Part::Onset,
+                lo: b.onset_s[0],
+                hi: b.onset_s[1],
+                resolution: 1e-3,
+            });
+        }
+    }
+    if initial_activation {
+        for j in Joint::ALL {
+            v.push(Variable {
+                name: format!("{}_initial", j.name()),
+                joint: j,
+                part: Part::Initial,
+                lo: 0.001,
+                hi: 1.0,
+                resolution: 1e-3,
+            });
+        }
+    }
+    v
+}
+
+/// The scene with the variables set to `x`.
+pub fn apply(scene: &Scene, vars: &[Variable], x: &[f64]) -> Scene {
+    let mut s = scene.clone();
+    for (v, &value) in vars.iter().zip(x) {
+        let t = match v.joint {
+            Joint::Hip => &mut s.activation.timing.hip,
+            Joint::Knee => &mut s.activation.timing.knee,
+            Joint::Ankle => &mut s.activation.timing.ankle,
+        };
+        match v.part {
+            Part::Ramp => t.ramp_s = value,
+            Part::Onset => t.onset_s = value,
+            Part::Initial => t.initial = value,
+        }
+    }
+    s.activation.timing.hip.onset_s = s.activation.timing.hip.onset_s.max(0.0);
+    s
+}
+
+/// The current values of the variables in the scene.
+pub fn current(scene: &Scene, vars: &[Variable]) -> Vec<f64> {
+    vars.iter()
+        .map(|v| {
+            let t = scene.activation.timing.get(v.joint);
+            match v.part {
+                Part::Ramp => t.ramp_s,
+                Part::Onset => t.onset_s,
+                Part::Initial => t.initial,
+            }
+        })
+        .collect()
+}
+
+/// Score of a run that did not jump (or diverged, or fell): finite, and worse than any jump.
+pub const FAILURE_SCORE: f64 = 1.0e4;
+
+/// Evaluates one point: the rollout to toe-off and its score (lower is better). Matching:
+/// the SPEC 10 score (deg, with velocities weighted by 50). Optimising: minus the jump height
+/// in cm, 10 cm worse for an anatomical-limit violation.
+pub fn score(scene: &Scene, vars: &[Variable], goal: &Goal, x: &[f64]) -> f64 {
+    let sc = apply(scene, vars, x);
+    let result = simulate(
+        &Model::build(&sc),
+        RolloutOptions {
+            stop: StopAt::ToeOff,
+            ..RolloutOptions::default()
+        },
+    );
+    if result.outcome != Outcome::Jumped {
+        return FAILURE_SCORE;
+    }
+    let s = summarize(&result);
+    match goal {
+        Goal::Optimize => {
+            let h = s.jump_height_m.unwrap_or(0.0);
+            let penalty = if s.limit_violations.is_empty() {
+                0.0
+            } else {
+                0.10
+            };
+            -(h - penalty) * 100.0
+        }
+        Goal::Match(terms) => {
+            let t = &scene.targets;
+            let a = s.angles_toe_off_rad;
+            let mut sum = 0.0;
+            let mut n = 0usize;
+            for term in terms {
+                let (sim, target, weight) = match term {
+                    ScoreTerm::HipAngle => (a.map(|a| a.hip.to_degrees()), t.hip_angle_deg, 1.0),
+                    ScoreTerm::KneeAngle => (a.map(|a| a.knee.to_degrees()), t.knee_angle_deg, 1.0),
+                    ScoreTerm::AnkleAngle => {
+                        (a.map(|a| a.ankle.to_degrees()), t.ankle_angle_deg, 1.0)
+                    }
+                    ScoreTerm::HipVy => (s.hip_vy_toe_off_m_s, t.hip_vy_m_s, 50.0),
+                    ScoreTerm::ComVy => (s.com_vy_toe_off_m_s, t.com_vy_m_s, 50.0),
+                    ScoreTerm::BarbellVy => (s.barbell_vy_toe_off_m_s, t.barbell_vy_m_s, 50.0),
+                };
+                if let (Some(sim), Some(target)) = (sim, target) {
+                    sum += (weight * (sim - target)).powi(2);
+                    n += 1;
+                }
+            }
+            let value = (sum / n.max(1) as f64).sqrt();
+            if value.is_finite() {
+                value
+            } else {
+                FAILURE_SCORE
+            }
+        }
+    }
+}
+
+/// Checks that the scene has a target for every score term.
+pub fn check_targets(scene: &Scene, terms: &[ScoreTerm]) -> Result<()> {
+    let t = &scene.targets;
+    for term in terms {
+        let have = match term {
+            ScoreTerm::HipAngle => t.hip_angle_deg.is_some(),
+            ScoreTerm::KneeAngle => t.knee_angle_deg.is_some(),
+            ScoreTerm::AnkleAngle => t.ankle_angle_deg.is_some(),
+            ScoreTerm::HipVy => t.hip_vy_m_s.is_some(),
+            ScoreTerm::ComVy => t.com_vy_m_s.is_some(),
+            ScoreTerm::BarbellVy => t.barbell_vy_m_s.is_some() && scene.barbell.is_some(),
+        };
+        if !have {
+            return Err(Error::Invalid {
+                path: PathBuf::from(&scene.name),
+                field: "match_score".into(),
+                message: format!("{term:?} is scored but the scene has no measured value for it"),
+            });
+        }
+    }
+    if terms.is_empty() {
+        return Err(Error::Invalid {
+            path: PathBuf::from(&scene.name),
+            field: "match_score".into(),
+            message: "no quantity to score".into(),
+        });
+    }
+    Ok(())
+}
+
+/// The search methods.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub enum Method {
+    /// Every point of a grid: `step` apart, within `window` of the scene's values (or over
+    /// the whole bounds without a window).
+    Grid {
+        /// Grid step, in units of each variable's resolution (1 = 1 ms).
+        step: u32,
+        /// Half-width of the window around the scene's values, in resolutions; `None`: bounds.
+        window: Option<u32>,
+    },
+    /// Simulated annealing as originally used (SPEC 10), with Goffe's step-length control.
+    Annealing {
+        /// Initial temperature.
+        t0: f64,
+        /// Fraction by which the temperature falls after each temperature.
+        cooling: f64,
+        /// Candidates per variable and temperature.
+        per_variable: usize,
+        /// Stop below this temperature.
+        t_min: f64,
+    },
+    /// CMA-ES (crate `cmaes`), in coordinates normalised to the bounds.
+    Cmaes {
+        /// Population size (`None`: the default 4 + 3 ln n).
+        population: Option<usize>,
+        /// Initial step size, as a fraction of each range.
+        sigma: f64,
+    },
+}
+
+impl Method {
+    /// Short name.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Method::Grid { .. } => "grid",
+            Method::Annealing { .. } => "sa",
+            Method::Cmaes { .. } => "cmaes",
+        }
+    }
+}
+
+/// How a search runs.
+#[derive(Debug, Clone)]
+pub struct SearchOptions {
+    /// The method and its settings.
+    pub method: Method,
+    /// Seed of every random draw.
+    pub seed: u64,
+    /// Most evaluations (objective calls).
+    pub budget: usize,
+    /// Threads of the evaluation pool.
+    pub threads: usize,
+    /// Where to save the search state, and how often (s).
+    pub checkpoint: Option<(PathBuf, f64)>,
+    /// Evaluations answered from an earlier, interrupted run.
+    pub resume: Option<Checkpoint>,
+    /// Stop (as if interrupted) after this many evaluations, saving the checkpoint.
+    pub stop_after: Option<usize>,
+}
+
+/// A saved search state: every evaluated point and its score, with the fingerprint of the
+/// search it belongs to.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Checkpoint {
+    /// Fingerprint of the scene, goal, variables and options (not the budget or threads).
+    pub fingerprint: String,
+    /// Evaluations so far.
+    pub evaluations: usize,
+    /// Every evaluated point and its score.
+    pub points: Vec<(Vec<f64>, f64)>,
+}
+
+/// The outcome of a search.
+#[derive(Debug, Clone)]
+pub struct SearchResult {
+    /// Best point found.
+    pub best_x: Vec<f64>,
+    /// Its score.
+    pub best_score: f64,
+    /// Objective calls.
+    pub evaluations: usize,
+    /// Rollouts simulated (calls not answered from the cache or the checkpoint).
+    pub rollouts: usize,
+    /// Wall time, s.
+    pub wall_s: f64,
+    /// Whether the search stopped early (`stop_after`).
+    pub interrupted: bool,
+    /// (evaluations so far, best score) after every batch in which the best improved.
+    pub history: Vec<(usize, f64)>,
+}
+
+/// Signals that the search must stop now (budget or `stop_after`).
+struct Stop;
+
+/// What the evaluator changes while it runs.
+#[derive(Default)]
+struct EvalState {
+    cache: HashMap<Vec<u64>, f64>,
+    order: Vec<Vec<u64>>,
+    evaluations: usize,
+    rollouts: usize,
+    best: Option<(Vec<f64>, f64)>,
+    /// (evaluations so far, new best score) at every improvement of the best.
+    history: Vec<(usize, f64)>,
+}
+
+/// Evaluates points (in parallel batches), remembers every point, counts, checkpoints.
+struct Evaluator<'a> {
+    scene: &'a Scene,
+    vars: &'a [Variable],
+    goal: &'a Goal,
+    pool: rayon::ThreadPool,
+    state: std::sync::Mutex<EvalState>,
+    budget: usize,
+    stop_after: Option<usize>,
+    checkpoint: Option<(PathBuf, f64)>,
+    fingerprint: String,
+    last_save: std::sync::Mutex<Instant>,
+    progress: &'a (dyn Fn(usize, f64) + Sync),
+    interrupted: std::sync::atomic::AtomicBool,
+}
+
+fn key(x: &[f64]) -> Vec<u64> {
+    x.iter().map(|v| v.to_bits()).collect()
+}
+
+/// Whether (score a at x) beats (score b at y): lower score, ties broken by the point, so that
+/// the best does not depend on the order in which parallel evaluations finish.
+fn better(a: f64, x: &[f64], b: f64, y: &[f64]) -> bool {
+    a < b || (a == b && key(x) < key(y))
+}
+
+impl Evaluator<'_> {
+    fn lock(&self) -> std::sync::MutexGuard<'_, EvalState> {
+        self.state.lock().unwrap_or_else(|p| p.into_inner())
+    }
+
+    /// One objective call: from the cache, or a rollout (simulated outside the lock).
+    fn eval_one(&self, x: &[f64]) -> f64 {
+        let k = key(x);
+        let cached = self.lock().cache.get(&k).copied();
+        let s = match cached {
+            Some(s) => s,
+            None => {
+                let s = score(self.scene, self.vars, self.goal, x);
+                let mut st = self.lock();
+                if st.cache.insert(k.clone(), s).is_none() {
+                    st.order.push(k);
+                    st.rollouts += 1;
+                }
+                s
+            }
+        };
+        let mut st = self.lock();
+        st.evaluations += 1;
+        if st.best.as_ref().is_none_or(|(bx, b)| better(s, x, *b, bx)) {
+            st.best = Some((x.to_vec(), s));
+        }
+        s
+    }
+
+    fn evaluations(&self) -> usize {
+        self.lock().evaluations
+    }
+
+    /// Evaluates the points in parallel, results in order. Points beyond the budget (or
+    /// `stop_after`) are cut before any is evaluated, so the same points are evaluated
+    /// whatever the thread count.
+    fn batch(&self, xs: &[Vec<f64>]) -> std::result::Result<Vec<f64>, Stop> {
+        let limit = self
+            .stop_after
+            .unwrap_or(usize::MAX)
+            .min(self.budget)
+            .saturating_sub(self.evaluations());
+        if limit == 0 {
+            return Err(Stop);
+        }
+        let xs = &xs[..xs.len().min(limit)];
+        let scores: Vec<f64> = self
+            .pool
+            .install(|| xs.par_iter().map(|x| self.eval_one(x)).collect());
+        self.after_batch();
+        Ok(scores)
+    }
+
+    /// Progress, history, periodic checkpoint, interruption.
+    fn after_batch(&self) {
+        let (n, best) = {
+            let mut st = self.lock();
+            let (n, best) = (st.evaluations, st.best.as_ref().map_or(f64::NAN, |b| b.1));
+            if st.history.last().is_none_or(|&(_, b)| best < b) {
+                st.history.push((n, best));
+            }
+            (n, best)
+        };
+        (self.progress)(n, best);
+        if let Some((_, every)) = &self.checkpoint {
+            let due = self
+                .last_save
+                .lock()
+                .map_or(true, |t| t.elapsed().as_secs_f64() >= *every);
+            if due {
+                // A failed periodic save is retried at the next batch and at the end.
+                let _ = self.save();
+            }
+        }
+        if self.stop_after.is_some_and(|s| n >= s) {
+            self.interrupted
+                .store(true, std::sync::atomic::Ordering::Relaxed);
+        }
+    }
+
+    fn checkpoint_state(&self) -> Checkpoint {
+        let st = self.lock();
+        Checkpoint {
+            fingerprint: self.fingerprint.clone(),
+            evaluations: st.evaluations,
+            points: st
+                .order
+                .iter()
+                .map(|k| (k.iter().map(|b| f64::from_bits(*b)).collect(), st.cache[k]))
+                .collect(),
+        }
+    }
+
+    fn save(&self) -> Result<()> {
+        if let Some((path, _)) = &self.checkpoint {
+            let json = serde_json::to_vec(&self.checkpoint_state())
+                .map_err(|e| Error::Output(format!("checkpoint: {e}")))?;
+            crate::output::write_atomic(path, &json)?;
+        }
+        if let Ok(mut t) = self.last_save.lock() {
+            *t = Instant::now();
+        }
+        Ok(())
+    }
+
+    fn is_interrupted(&self) -> bool {
+        self.interrupted.load(std::sync::atomic::Ordering::Relaxed)
+    }
+
+    fn done(&self) -> bool {
+        self.is_interrupted() || self.evaluations() >= self.budget
+    }
+}
+
+/// Fingerprint of a search: scene, goal, variables, method and seed (FNV-1a of their text).
+pub fn fingerprint(
+    scene: &Scene,
+    vars: &[Variable],
+    goal: &Goal,
+    method: &Method,
+    seed: u64,
+) -> String {
+    let text = format!(
+        "{}|{:?}|{}|{}|{seed}",
+        serde_json::to_string(scene).unwrap_or_default(),
+        goal,
+        serde_json::to_string(vars).unwrap_or_default(),
+        serde_json::to_string(method).unwrap_or_default()
+    );
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in text.bytes() {
+        h ^= b as u64;
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    format!("{h:016x}")
+}
+
+/// Snaps a value to a variable's grid (its resolution) within its bounds.
+fn snap(v: &Variable, x: f64) -> f64 {
+    let steps = ((x.clamp(v.lo, v.hi) - v.lo) / v.resolution).round();
+    (v.lo + steps * v.resolution).clamp(v.lo, v.hi)
+}
+
+/// A value drawn uniformly on a variable's grid.
+fn draw(rng: &mut ChaCha8Rng, v: &Variable) -> f64 {
+    let n = ((v.hi - v.lo) / v.resolution).round() as u64 + 1;
+    snap(v, v.lo + (rng.next_u64() % n) as f64 * v.resolution)
+}
+
+/// A uniform number in [0, 1).
+fn unit(rng: &mut ChaCha8Rng) -> f64 {
+    (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+}
+
+/// Runs a search. `progress(evaluations, best score)` is called after every batch.
+pub fn search(
+    scene: &Scene,
+    vars: &[Variable],
+    goal: &Goal,
+    options: &SearchOptions,
+    progress: &(dyn Fn(usize, f64) + Sync),
+) -> Result<SearchResult> {
+    let start = Instant::now();
+    let fp = fingerprint(scene, vars, goal, &options.method, options.seed);
+    let mut cache = HashMap::new();
+    let mut order = Vec::new();
+    if let Some(cp) = &options.resume {
+        if cp.fingerprint != fp {
+            return Err(Error::Output(
+                "the checkpoint belongs to another search (scene, goal, method, seed or \
+                 variables differ)"
+                    .into(),
+            ));
+        }
+        for (x, s) in &cp.points {
+            let k = key(x);
+            if cache.insert(k.clone(), *s).is_none() {
+                order.push(k);
+            }
+        }
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(options.threads.max(1))
+        .build()
+        .map_err(|e| Error::Output(format!("thread pool: {e}")))?;
+    let ev = Evaluator {
+        scene,
+        vars,
+        goal,
+        pool,
+        state: std::sync::Mutex::new(EvalState {
+            cache,
+            order,
+            ..EvalState::default()
+        }),
+        budget: options.budget,
+        stop_after: options.stop_after,
+        checkpoint: options.checkpoint.clone(),
+        fingerprint: fp,
+        last_save: std::sync::Mutex::new(Instant::now()),
+        progress,
+        interrupted: std::sync::atomic::AtomicBool::new(false),
+    };
+    let mut rng = ChaCha8Rng::seed_from_u64(options.seed);
+    match &options.method {
+        Method::Grid { step, window } => grid(&ev, scene, vars, *step, *window)?,
+        Method::Annealing {
+            t0,
+            cooling,
+            per_variable,
+            t_min,
+        } => annealing(&ev, &mut rng, vars, *t0, *cooling, *per_variable, *t_min),
+        Method::Cmaes { population, sigma } => {
+            cmaes_search(&ev, scene, vars, *population, *sigma, options.seed)?
+        }
+    }
+    ev.save()?;
+    let st = ev.lock();
+    let (best_x, best_score) = st
+        .best
+        .clone()
+        .ok_or_else(|| Error::Output("the search evaluated nothing (budget 0?)".into()))?;
+    Ok(SearchResult {
+        best_x,
+        best_score,
+        evaluations: st.evaluations,
+        rollouts: st.rollouts,
+        wall_s: start.elapsed().as_secs_f64(),
+        interrupted: ev.is_interrupted(),
+        history: st.history.clone(),
+    })
+}
+
+/// Number of points of a grid search (to check it against the budget before starting).
+pub fn grid_points(scene: &Scene, vars: &[Variable], step: u32, window: Option<u32>) -> usize {
+    grid_axes(scene, vars, step, window)
+        .iter()
+        .map(|a| a.len())
+        .product()
+}
+
+fn grid_axes(scene: &Scene, vars: &[Variable], step: u32, window: Option<u32>) -> Vec<Vec<f64>> {
+    let here = current(scene, vars);
+    vars.iter()
+        .zip(here)
+        .map(|(v, c)| {
+            let (lo, hi) = match window {
+                Some(w) => {
+                    let half = w as f64 * v.resolution;
+                    (snap(v, c - half), snap(v, c + half))
+                }
+                None => (v.lo, v.hi),
+            };
+            let stride = step.max(1) as f64 * v.resolution;
+            let n = ((hi - lo) / stride + 1e-9).floor() as usize + 1;
+            (0..n).map(|i| snap(v, lo + i as f64 * stride)).collect()
+        })
+        .collect()
+}
+
+fn grid(
+    ev: &Evaluator,
+    scene: &Scene,
+    vars: &[Variable],
+    step: u32,
+    window: Option<u32>,
+) -> Result<()> {
+    let axes = grid_axes(scene, vars, step, window);
+    let total: usize = axes.iter().map(|a| a.len()).product();
+    if total > ev.budget {
+        return Err(Error::Output(format!(
+            "the grid has {total} points, over the budget of {}: narrow it (--window-ms, \
+             --grid-step-ms) or raise --budget",
+            ev.budget
+        )));
+    }
+    const BATCH: usize = 256;
+    let mut index = vec![0usize; axes.len()];
+    let mut batch = Vec::with_capacity(BATCH);
+    for _ in 0..total {
+        batch.push(
+            index
+                .iter()
+                .zip(&axes)
+                .map(|(&i, a)| a[i])
+                .collect::<Vec<f64>>(),
+        );
+        for d in (0..axes.len()).rev() {
+            index[d] += 1;
+            if index[d] < axes[d].len() {
+                break;
+            }
+            index[d] = 0;
+        }
+        if batch.len() == BATCH {
+            if ev.batch(&batch).is_err() || ev.is_interrupted() {
+                return Ok(());
+            }
+            batch.clear();
+        }
+    }
+    if !batch.is_empty() {
+        let _ = ev.batch(&batch);
+    }
+    Ok(())
+}
+
+/// Simulated annealing (SPEC 10): from a random point; at each temperature, for each variable
+/// in turn, `per_variable` candidates that move that variable by up to its step length (a
+/// value outside the bounds is redrawn uniformly within them, on the 1 ms grid); Metropolis
+/// acceptance; the step lengths adapt to keep about half the moves accepted (Goffe et al.);
+/// after each temperature the search returns to the best point so far and cools.
+fn annealing(
+    ev: &Evaluator,
+    rng: &mut ChaCha8Rng,
+    vars: &[Variable],
+    t0: f64,
+    cooling: f64,
+    per_variable: usize,
+    t_min: f64,
+) {
+    let mut x: Vec<f64> = vars.iter().map(|v| draw(rng, v)).collect();
+    let Ok(f) = ev.batch(std::slice::from_ref(&x)) else {
+        return;
+    };
+    let mut f = f[0];
+    let mut best = (x.clone(), f);
+    let mut step: Vec<f64> = vars.iter().map(|v| 0.5 * (v.hi - v.lo)).collect();
+    let mut t = t0;
+    while t > t_min && !ev.done() {
+        for (i, v) in vars.iter().enumerate() {
+            let candidates: Vec<Vec<f64>> = (0..per_variable)
+                .map(|_| {
+                    let mut c = x.clone();
+                    let r = 2.0 * unit(rng) - 1.0;
+                    let moved = x[i] + r * step[i];
+                    c[i] = if moved < v.lo || moved > v.hi {
+                        draw(rng, v)
+                    } else {
+                        snap(v, moved)
+                    };
+                    c
+                })
+                .collect();
+            let uniforms: Vec<f64> = (0..per_variable).map(|_| unit(rng)).collect();
+            let Ok(scores) = ev.batch(&candidates) else {
+                return;
+            };
+            let mut accepted = 0usize;
+            for ((c, s), u) in candidates.into_iter().zip(scores).zip(uniforms) {
+                let delta = s - f;
+                if delta <= 0.0 || u < (-delta / t).exp() {
+                    x = c;
+                    f = s;
+                    accepted += 1;
+                    if f < best.1 {
+                        best = (x.clone(), f);
+                    }
+                }
+            }
+            // Goffe's step-length rule, aiming at an acceptance ratio between 0.4 and 0.6.
+            let ratio = accepted as f64 / per_variable.max(1) as f64;
+            if ratio > 0.6 {
+                step[i] *= 1.0 + 2.0 * (ratio - 0.6) / 0.4;
+            } else if ratio < 0.4 {
+                step[i] /= 1.0 + 2.0 * (0.4 - ratio) / 0.4;
+            }
+            step[i] = step[i].clamp(v.resolution, v.hi - v.lo);
+            if ev.done() {
+                return;
+            }
+        }
+        x = best.0.clone();
+        f = best.1;
+        t *= 1.0 - cooling;
+    }
+}
+
+fn cmaes_search(
+    ev: &Evaluator,
+    scene: &Scene,
+    vars: &[Variable],
+    population: Option<usize>,
+    sigma: f64,
+    seed: u64,
+) -> Result<()> {
+    use cmaes::{CMAESOptions, DVector};
+    let n = vars.len();
+    let start: Vec<f64> = current(scene, vars)
+        .iter()
+        .zip(vars)
+        .map(|(c, v)| ((c - v.lo) / (v.hi - v.lo)).clamp(0.0, 1.0))
+        .collect();
+    let lambda = population.unwrap_or(4 + (3.0 * (n as f64).ln()).floor() as usize);
+    let remaining = ev
+        .stop_after
+        .unwrap_or(usize::MAX)
+        .min(ev.budget)
+        .saturating_sub(ev.evaluations());
+    let opts = CMAESOptions::new(start, sigma)
+        .population_size(lambda)
+        .seed(seed)
+        .max_function_evals(remaining.max(1))
+        .tol_fun(1e-10)
+        .tol_x(1e-8);
+    let this = ev;
+    // Normalised coordinates, clamped into the bounds; the distance outside is penalised so
+    // that the mean stays inside.
+    let objective = |u: &DVector<f64>| -> f64 {
+        let mut outside = 0.0;
+        let x: Vec<f64> = vars
+            .iter()
+            .enumerate()
+            .map(|(i, v)| {
+                let c = u[i].clamp(0.0, 1.0);
+                outside += (u[i] - c).powi(2);
+                v.lo + c * (v.hi - v.lo)
+            })
+            .collect();
+        this.eval_one(&x) + 1e3 * outside
+    };
+    let mut cma = opts
+        .build(objective)
+        .map_err(|e| Error::Output(format!("CMA-ES options: {e:?}")))?;
+    // One generation per batch, evaluated in parallel by the crate inside our pool.
+    while !this.done() {
+        let finished = this.pool.install(|| cma.next_parallel()).is_some();
+        this.after_batch();
+        if finished {
+            break;
+        }
+    }
+    Ok(())
+}

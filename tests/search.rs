@@ -1,0 +1,287 @@
+//! Matching and optimisation: recovery of known timings by each method, determinism across
+//! thread counts, checkpoint and resume, and the optimiser against the published timings.
+
+mod common;
+
+use common::scene;
+use squatjump::analysis::summarize;
+use squatjump::search::{self, Goal, Method, ScoreTerm, SearchOptions, SearchResult};
+use squatjump::{Model, RolloutOptions, Scene, StopAt};
+
+const TERMS: [ScoreTerm; 5] = [
+    ScoreTerm::HipAngle,
+    ScoreTerm::KneeAngle,
+    ScoreTerm::AnkleAngle,
+    ScoreTerm::HipVy,
+    ScoreTerm::ComVy,
+];
+
+/// Known timings (s): hip ramp, knee ramp and onset, ankle ramp and onset.
+const TRUTH: [f64; 5] = [0.110, 0.150, 0.010, 0.140, 0.030];
+
+/// SJbw whose measured toe-off is the simulated toe-off of the known timings.
+fn target_scene() -> (Scene, Vec<search::Variable>) {
+    let sc = scene("sj_bw.ron", &[]);
+    let goal = Goal::Match(TERMS.to_vec());
+    let vars = search::variables(&sc, &goal, false);
+    let truth = search::apply(&sc, &vars, &TRUTH);
+    let r = squatjump::simulate(
+        &Model::build(&truth),
+        RolloutOptions {
+            stop: StopAt::ToeOff,
+            ..RolloutOptions::default()
+        },
+    );
+    let s = summarize(&r);
+    let a = s.angles_toe_off_rad.unwrap();
+    let mut target = sc.clone();
+    target.targets.hip_angle_deg = Some(a.hip.to_degrees());
+    target.targets.knee_angle_deg = Some(a.knee.to_degrees());
+    target.targets.ankle_angle_deg = Some(a.ankle.to_degrees());
+    target.targets.hip_vy_m_s = s.hip_vy_toe_off_m_s;
+    target.targets.com_vy_m_s = s.com_vy_toe_off_m_s;
+    assert!(search::score(&target, &vars, &goal, &TRUTH) < 1e-9);
+    (target, vars)
+}
+
+fn options(method: Method, budget: usize, threads: usize) -> SearchOptions {
+    SearchOptions {
+        method,
+        seed: 3,
+        budget,
+        threads,
+        checkpoint: None,
+        resume: None,
+        stop_after: None,
+    }
+}
+
+fn run(sc: &Scene, vars: &[search::Variable], o: &SearchOptions) -> SearchResult {
+    search::search(sc, vars, &Goal::Match(TERMS.to_vec()), o, &|_, _| {}).unwrap()
+}
+
+fn assert_recovered(name: &str, r: &SearchResult) {
+    assert!(
+        r.best_score < 0.5,
+        "{name}: score {} after {} evaluations",
+        r.best_score,
+        r.evaluations
+    );
+    for (x, t) in r.best_x.iter().zip(TRUTH) {
+        assert!(
+            (x - t).abs() <= 0.005,
+            "{name}: {:?} vs the known {:?} (score {})",
+            r.best_x,
+            TRUTH,
+            r.best_score
+        );
+    }
+}
+
+const SA: Method = Method::Annealing {
+    t0: 10.0,
+    cooling: 0.2,
+    per_variable: 20,
+    t_min: 0.05,
+};
+
+const CMA: Method = Method::Cmaes {
+    population: Some(24),
+    sigma: 0.3,
+};
+
+#[test]
+fn each_method_matches_a_known_toe_off() {
+    let (target, vars) = target_scene();
+    // Grid: a window of +-2 ms on a 2 ms grid around a start 2 ms off the truth: it contains
+    // the truth, and finds it.
+    let off = [0.002, -0.002, 0.002, -0.002, 0.002];
+    let start: Vec<f64> = TRUTH.iter().zip(off).map(|(t, o)| t + o).collect();
+    let near = search::apply(&target, &vars, &start);
+    let grid = run(
+        &near,
+        &vars,
+        &options(
+            Method::Grid {
+                step: 2,
+                window: Some(2),
+            },
+            243,
+            2,
+        ),
+    );
+    assert_eq!(grid.evaluations, 243);
+    assert_recovered("grid", &grid);
+    // CMA-ES from the published timings, simulated annealing from a random point: both
+    // match the toe-off (score under 0.5), each with its own timings (see below).
+    for (name, method, budget) in [("cmaes", CMA, 1500), ("sa", SA, 4000)] {
+        let r = run(&target, &vars, &options(method, budget, 2));
+        assert!(
+            r.evaluations <= budget + 24,
+            "{name}: {} evaluations",
+            r.evaluations
+        );
+        assert!(
+            r.best_score < 0.5,
+            "{name}: score {} after {} evaluations",
+            r.best_score,
+            r.evaluations
+        );
+    }
+}
+
+#[test]
+fn toe_off_kinematics_do_not_identify_the_timings() {
+    // A finding, not a defect of a method: timings 13 ms away from the known ones (hip ramp
+    // 122.8 instead of 110 ms, ankle ramp 128.3 instead of 140 ms; CMA-ES found them with a
+    // score of 1e-5) match the known toe-off far inside the recovery criterion of 0.5, so no
+    // search can promise the known timings back from toe-off kinematics alone.
+    let (target, vars) = target_scene();
+    let other = [0.1228, 0.1501, 0.0124, 0.1283, 0.0393];
+    let goal = Goal::Match(TERMS.to_vec());
+    let s = search::score(&target, &vars, &goal, &other);
+    println!("score at the other timings: {s}");
+    assert!(s < 0.1, "{s}");
+    let far = other
+        .iter()
+        .zip(TRUTH)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(far > 0.010, "{far}");
+}
+
+#[test]
+fn the_same_seed_gives_the_same_search_on_one_and_two_threads() {
+    let (target, vars) = target_scene();
+    for method in [SA, CMA] {
+        let one = run(&target, &vars, &options(method.clone(), 600, 1));
+        let two = run(&target, &vars, &options(method.clone(), 600, 2));
+        let bits = |r: &SearchResult| {
+            (
+                r.best_x.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                r.best_score.to_bits(),
+            )
+        };
+        assert_eq!(bits(&one), bits(&two), "{}", method.name());
+        assert_eq!(one.evaluations, two.evaluations);
+        assert_eq!(one.history, two.history);
+    }
+}
+
+#[test]
+fn a_checkpointed_and_resumed_search_ends_as_an_uninterrupted_one() {
+    let (target, vars) = target_scene();
+    let dir = common::scratch("resume");
+    for method in [SA, CMA] {
+        let whole = run(&target, &vars, &options(method.clone(), 800, 2));
+        let path = dir.join(format!("{}.json", method.name()));
+        let mut first = options(method.clone(), 800, 2);
+        first.checkpoint = Some((path.clone(), 0.0));
+        first.stop_after = Some(400);
+        let part = run(&target, &vars, &first);
+        assert!(part.interrupted && part.evaluations < 800);
+        let saved: search::Checkpoint =
+            serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        assert_eq!(saved.evaluations, part.evaluations);
+        let mut second = options(method.clone(), 800, 1);
+        second.resume = Some(saved);
+        let resumed = run(&target, &vars, &second);
+        assert_eq!(resumed.best_x, whole.best_x, "{}", method.name());
+        assert_eq!(resumed.best_score.to_bits(), whole.best_score.to_bits());
+        assert_eq!(resumed.evaluations, whole.evaluations);
+        // The resumed run simulated only what the first part had not.
+        assert_eq!(
+            part.rollouts + resumed.rollouts,
+            whole.rollouts,
+            "{}",
+            method.name()
+        );
+    }
+    // A checkpoint of another search is refused.
+    let other: search::Checkpoint =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("sa.json")).unwrap()).unwrap();
+    let mut wrong = options(SA, 800, 2);
+    wrong.seed = 99;
+    wrong.resume = Some(other);
+    assert!(search::search(
+        &target,
+        &vars,
+        &Goal::Match(TERMS.to_vec()),
+        &wrong,
+        &|_, _| {}
+    )
+    .is_err());
+}
+
+#[test]
+fn optimisation_beats_the_published_timings_without_breaking_limits() {
+    for name in common::SHIPPED {
+        let sc = scene(name, &[]);
+        let published = summarize(&common::run(&sc)).jump_height_m.unwrap();
+        let vars = search::variables(&sc, &Goal::Optimize, false);
+        let r = search::search(
+            &sc,
+            &vars,
+            &Goal::Optimize,
+            &options(CMA, 600, 2),
+            &|_, _| {},
+        )
+        .unwrap();
+        let best = search::apply(&sc, &vars, &r.best_x);
+        let s = summarize(&common::run(&best));
+        let h = s.jump_height_m.unwrap();
+        assert!(
+            h >= published,
+            "{name}: optimised {h} m < published {published} m"
+        );
+        assert!(
+            s.limit_violations.is_empty(),
+            "{name}: {:?}",
+            s.limit_violations
+        );
+        // The score is minus the height in cm.
+        assert!(
+            (r.best_score + h * 100.0).abs() < 1e-6,
+            "{name}: {} vs {h}",
+            r.best_score
+        );
+    }
+}
+
+#[test]
+fn cmaes_reaches_the_annealing_best_with_fewer_evaluations_on_sjbw_matching() {
+    // The measured SJbw toe-off, Model B, the scene's score terms; SA with its original
+    // settings (50 candidates per variable, cooling 10 %, T from 10 to 0.01).
+    let sc = scene("sj_bw.ron", &[]);
+    let goal = Goal::Match(sc.match_score.clone());
+    let vars = search::variables(&sc, &goal, false);
+    let go = |method: Method, budget: usize| {
+        let mut o = options(method, budget, 2);
+        o.seed = 1;
+        search::search(&sc, &vars, &goal, &o, &|_, _| {}).unwrap()
+    };
+    let sa = go(
+        Method::Annealing {
+            t0: 10.0,
+            cooling: 0.1,
+            per_variable: 50,
+            t_min: 0.01,
+        },
+        20_000,
+    );
+    let cma = go(CMA, 5_000);
+    let reach =
+        |r: &SearchResult, level: f64| r.history.iter().find(|(_, s)| *s <= level).map(|(n, _)| *n);
+    let sa_at = reach(&sa, sa.best_score).unwrap();
+    let cma_at = reach(&cma, sa.best_score * 1.01).unwrap_or_else(|| {
+        panic!(
+            "CMA-ES {} never within 1 % of SA's {}",
+            cma.best_score, sa.best_score
+        )
+    });
+    println!(
+        "SA best {:.4} after {sa_at} of {} evaluations; CMA-ES within 1 % after {cma_at}, best {:.4} of {}",
+        sa.best_score, sa.evaluations, cma.best_score, cma.evaluations
+    );
+    assert!(cma_at < sa_at, "CMA-ES {cma_at} evaluations vs SA {sa_at}");
+}
