@@ -525,3 +525,54 @@ fn match_and_optimize_report_write_a_runnable_scene_and_resume() {
         &["HipVy"],
     );
 }
+
+#[test]
+fn killing_a_search_leaves_a_valid_checkpoint_to_resume_from() {
+    let dir = scratch("kill");
+    let bw = scene_path("sj_bw.ron");
+    let bw = bw.to_str().unwrap();
+    let cp = dir.join("cp.json");
+    let args = [
+        "match",
+        bw,
+        "--method",
+        "sa",
+        "--sa-per-variable",
+        "10",
+        "--budget",
+        "400",
+        "--checkpoint-every-s",
+        "0",
+        "--json",
+    ];
+    let whole = json(&args);
+    let mut child = Command::new(env!("CARGO_BIN_EXE_squatjump"))
+        .args(args)
+        .args(["--checkpoint", cp.to_str().unwrap()])
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(700));
+    let _ = child.kill(); // SIGKILL: no chance to clean up
+    let _ = child.wait();
+    // Whenever the kill came, the file is absent or a whole checkpoint, never half-written.
+    let resumed = if cp.exists() {
+        let text = std::fs::read_to_string(&cp).unwrap();
+        let v: serde_json::Value = serde_json::from_str(&text).expect("a whole checkpoint");
+        assert!(v["points"].is_array());
+        let mut rest = args.to_vec();
+        rest.extend(["--resume", cp.to_str().unwrap()]);
+        json(&rest)
+    } else {
+        json(&args)
+    };
+    assert_eq!(resumed["best_variables"], whole["best_variables"]);
+    assert_eq!(resumed["best_score"], whole["best_score"]);
+    let leftovers: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().contains(".tmp-"))
+        .collect();
+    // A temporary file may remain only from the killed process, never a partial cp.json.
+    assert!(leftovers.len() <= 1);
+}

@@ -285,3 +285,17 @@ fn cmaes_reaches_the_annealing_best_with_fewer_evaluations_on_sjbw_matching() {
     );
     assert!(cma_at < sa_at, "CMA-ES {cma_at} evaluations vs SA {sa_at}");
 }
+
+#[test]
+fn a_run_that_does_not_jump_scores_a_finite_failure() {
+    let sc = scene(
+        "sj_bw.ron",
+        &common::sets(&["subject.generators.strength=(hip: 1e4, knee: 1e4, ankle: 1e4)"]),
+    );
+    for goal in [Goal::Match(TERMS.to_vec()), Goal::Optimize] {
+        let vars = search::variables(&sc, &goal, false);
+        let x = search::current(&sc, &vars);
+        let s = search::score(&sc, &vars, &goal, &x);
+        assert_eq!(s, search::FAILURE_SCORE, "{goal:?}");
+    }
+}
