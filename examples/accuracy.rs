@@ -8,35 +8,9 @@ use std::path::Path;
 use std::time::Instant;
 
 use squatjump::analysis::{net_vertical_impulse, summarize};
-use squatjump::engine::rapier::prelude::*;
-use squatjump::engine::{float, to_d, DVec2, PRECISION};
+use squatjump::engine::{DVec2, PRECISION};
 use squatjump::rollout::Rollout;
 use squatjump::{load_scene, simulate, Drive, Model, Override, RolloutOptions, StopAt};
-
-fn momentum(bodies: &RigidBodySet) -> (f64, DVec2) {
-    let dynamic = || {
-        bodies
-            .iter()
-            .filter(|(_, b)| b.is_dynamic())
-            .map(|(_, b)| b)
-    };
-    let (mut m, mut c, mut p) = (0.0, DVec2::ZERO, DVec2::ZERO);
-    for rb in dynamic() {
-        let mi = float(rb.mass());
-        m += mi;
-        c += to_d(rb.center_of_mass()) * mi;
-        p += to_d(rb.linvel()) * mi;
-    }
-    let (c, v) = (c / m, p / m);
-    let mut l = 0.0;
-    for rb in dynamic() {
-        let r = to_d(rb.center_of_mass()) - c;
-        let u = to_d(rb.linvel()) - v;
-        let i = 1.0 / float(rb.mass_properties().local_mprops.inv_principal_inertia);
-        l += i * float(rb.angvel()) + float(rb.mass()) * (r.x * u.y - r.y * u.x);
-    }
-    (l, v)
-}
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -101,12 +75,12 @@ fn main() {
     );
     r.detach_from_ground();
     r.throw(DVec2::new(0.8, 4.0), 3.0);
-    let (l0, v0) = momentum(&r.world.bodies);
+    let (l0, v0) = r.momentum_about_com();
     let t0 = r.t;
     for _ in 0..600 {
         r.step();
     }
-    let (l1, v1) = momentum(&r.world.bodies);
+    let (l1, v1) = r.momentum_about_com();
     let a = (v1 - v0) / (r.t - t0);
     println!(
         "free flight 0.3 s: COM acceleration error {:.2e} m/s^2 ({:.4} % of g), angular momentum drift {:.4} %",

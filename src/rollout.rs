@@ -272,6 +272,29 @@ impl<'m> Rollout<'m> {
         self.toe_off
     }
 
+    /// Angular momentum of the model (body and barbell) about its centre of mass, kg m^2/s,
+    /// and the velocity of that centre of mass, m/s (sums in f64).
+    pub fn momentum_about_com(&self) -> (f64, DVec2) {
+        let b = &self.world.bodies;
+        let segments = || self.model.handles.segments.iter().map(|&h| &b[h]);
+        let (mut m, mut c, mut p) = (0.0, DVec2::ZERO, DVec2::ZERO);
+        for rb in segments() {
+            let mi = float(rb.mass());
+            m += mi;
+            c += to_d(rb.center_of_mass()) * mi;
+            p += to_d(rb.linvel()) * mi;
+        }
+        let (c, v) = (c / m, p / m);
+        let mut l = 0.0;
+        for rb in segments() {
+            let r = to_d(rb.center_of_mass()) - c;
+            let u = to_d(rb.linvel()) - v;
+            let inertia = 1.0 / float(rb.mass_properties().local_mprops.inv_principal_inertia);
+            l += inertia * float(rb.angvel()) + float(rb.mass()) * (r.x * u.y - r.y * u.x);
+        }
+        (l, v)
+    }
+
     /// Removes the ground and the toe slot (for free-flight experiments).
     pub fn detach_from_ground(&mut self) {
         let h = &self.model.handles;

@@ -5,39 +5,9 @@ mod common;
 
 use common::{run, scene, sets, SHIPPED};
 use squatjump::analysis::{net_vertical_impulse, summarize};
-use squatjump::engine::rapier::prelude::*;
-use squatjump::engine::{float, to_d, DVec2};
+use squatjump::engine::DVec2;
 use squatjump::rollout::Rollout;
 use squatjump::{Drive, Model, Outcome, RolloutOptions, StopAt};
-
-/// Total angular momentum about the system COM, and the COM velocity (f64 sums).
-fn angular_momentum_about_com(bodies: &RigidBodySet) -> (f64, DVec2) {
-    let dynamic = || {
-        bodies
-            .iter()
-            .filter(|(_, b)| b.is_dynamic())
-            .map(|(_, b)| b)
-    };
-    let mut m = 0.0;
-    let mut c = DVec2::ZERO;
-    let mut p = DVec2::ZERO;
-    for rb in dynamic() {
-        let mi = float(rb.mass());
-        m += mi;
-        c += to_d(rb.center_of_mass()) * mi;
-        p += to_d(rb.linvel()) * mi;
-    }
-    c /= m;
-    let v = p / m;
-    let mut l = 0.0;
-    for rb in dynamic() {
-        let r = to_d(rb.center_of_mass()) - c;
-        let u = to_d(rb.linvel()) - v;
-        let inertia = 1.0 / float(rb.mass_properties().local_mprops.inv_principal_inertia);
-        l += inertia * float(rb.angvel()) + float(rb.mass()) * (r.x * u.y - r.y * u.x);
-    }
-    (l, v)
-}
 
 #[test]
 fn free_flight_com_falls_at_g_and_angular_momentum_is_conserved() {
@@ -52,13 +22,13 @@ fn free_flight_com_falls_at_g_and_angular_momentum_is_conserved() {
     );
     r.detach_from_ground();
     r.throw(DVec2::new(0.8, 4.0), 3.0);
-    let (l0, v0) = angular_momentum_about_com(&r.world.bodies);
+    let (l0, v0) = r.momentum_about_com();
     let t0 = r.t;
     let steps = 600;
     for _ in 0..steps {
         assert!(r.step(), "free flight ended early");
     }
-    let (l1, v1) = angular_momentum_about_com(&r.world.bodies);
+    let (l1, v1) = r.momentum_about_com();
     let elapsed = r.t - t0;
     let a = (v1 - v0) / elapsed;
     let g = sc.gravity_m_s2;
