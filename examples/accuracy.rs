@@ -10,7 +10,7 @@ use std::time::Instant;
 use squatjump::analysis::{net_vertical_impulse, summarize};
 use squatjump::engine::{DVec2, PRECISION};
 use squatjump::rollout::Rollout;
-use squatjump::{load_scene, simulate, Drive, Model, Override, RolloutOptions, StopAt};
+use squatjump::{load_scene, simulate, Model, Override, RolloutOptions, StopAt};
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -66,15 +66,7 @@ fn main() {
     // Free flight: no ground, no torques, thrown with a spin.
     let scene = load_scene(&dir.join("sj_bw.ron"), &overrides).unwrap();
     let model = Model::build(&scene);
-    let mut r = Rollout::new(
-        &model,
-        RolloutOptions {
-            stop: StopAt::End,
-            drive: Drive::Passive,
-        },
-    );
-    r.detach_from_ground();
-    r.throw(DVec2::new(0.8, 4.0), 3.0);
+    let mut r = Rollout::thrown(&model, DVec2::new(0.8, 4.0), 3.0);
     let (l0, v0) = r.momentum_about_com();
     let t0 = r.t;
     for _ in 0..600 {

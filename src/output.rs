@@ -111,11 +111,7 @@ fn opt(v: Option<f64>, scale: f64, prec: usize) -> String {
 /// The human summary of a run, with the athlete's measured values beside the simulated ones.
 pub fn human_summary(scene: &Scene, s: &RunSummary, x: &RunExtras) -> String {
     let t = &scene.targets;
-    let mut out = String::new();
-    let mut line = |label: &str, sim: String, measured: String, unit: &str| {
-        out.push_str(&format!("  {label:<34} {sim:>10} {measured:>10}  {unit}\n"));
-    };
-    let header = format!(
+    let mut out = format!(
         "{} — model {:?}, contact {}, dt {} s, activation clock {}, hold {} s\n  outcome: {}{}\n  {:<34} {:>10} {:>10}\n",
         scene.name,
         scene.torque_model,
@@ -133,134 +129,147 @@ pub fn human_summary(scene: &Scene, s: &RunSummary, x: &RunExtras) -> String {
         "simulated",
         "measured"
     );
-    let angle = |f: fn(&crate::analysis::JointValues) -> f64| s.angles_toe_off_rad.as_ref().map(f);
-    line(
-        "jump height (from take-off velocity)",
-        opt(s.jump_height_m, 1.0, 3),
-        opt(t.jump_height_m, 1.0, 3),
-        "m",
-    );
-    line(
-        "jump height (from flight time)",
-        opt(x.flight_height_m, 1.0, 3),
-        "-".into(),
-        "m",
-    );
-    line(
-        "COM vertical velocity at toe-off",
-        opt(s.com_vy_toe_off_m_s, 1.0, 3),
-        opt(t.com_vy_m_s, 1.0, 3),
-        "m/s",
-    );
-    line(
-        "hip vertical velocity at toe-off",
-        opt(s.hip_vy_toe_off_m_s, 1.0, 3),
-        opt(t.hip_vy_m_s, 1.0, 3),
-        "m/s",
-    );
-    line(
-        "barbell vertical velocity at toe-off",
-        opt(s.barbell_vy_toe_off_m_s, 1.0, 3),
-        opt(t.barbell_vy_m_s, 1.0, 3),
-        "m/s",
-    );
-    line(
-        "toe-off time",
-        opt(s.toe_off_time_s, 1.0, 4),
-        "-".into(),
-        "s",
-    );
-    line(
-        "hip angle at toe-off",
-        opt(angle(|a| a.hip), deg(1.0), 1),
-        opt(t.hip_angle_deg, 1.0, 1),
-        "deg",
-    );
-    line(
-        "knee angle at toe-off",
-        opt(angle(|a| a.knee), deg(1.0), 1),
-        opt(t.knee_angle_deg, 1.0, 1),
-        "deg",
-    );
-    line(
-        "ankle angle at toe-off",
-        opt(angle(|a| a.ankle), deg(1.0), 1),
-        opt(t.ankle_angle_deg, 1.0, 1),
-        "deg",
-    );
-    line(
-        "propulsive phase",
-        opt(s.propulsive_time_s, 1.0, 3),
-        opt(t.propulsive_s, 1.0, 3),
-        "s",
-    );
-    line(
-        "flight time",
-        opt(x.flight_time_s, 1.0, 3),
-        opt(t.flight_s, 1.0, 3),
-        "s",
-    );
-    line(
-        "peak vertical GRF",
-        opt(s.peak_grf_n, 1.0, 0),
-        opt(t.peak_grf_n, 1.0, 0),
-        "N",
-    );
-    line(
-        "time of peak GRF before toe-off",
-        opt(s.time_of_peak_grf_before_toe_off_s, 1.0, 3),
-        opt(t.peak_grf_before_toe_off_s, 1.0, 3),
-        "s",
-    );
-    if scene.measured_grf.is_some() {
-        line(
-            "GRF RMSE against the measured curve",
-            opt(s.grf_rmse_n, 1.0, 1),
-            "-".into(),
+    let angle = |j: Joint| s.angles_toe_off_rad.map(|a| deg(pick(&a, j)));
+    let mut rows: Vec<SummaryRow> = vec![
+        (
+            "jump height (from take-off velocity)".into(),
+            s.jump_height_m,
+            t.jump_height_m,
+            3,
+            "m",
+        ),
+        (
+            "jump height (from flight time)".into(),
+            x.flight_height_m,
+            None,
+            3,
+            "m",
+        ),
+        (
+            "COM vertical velocity at toe-off".into(),
+            s.com_vy_toe_off_m_s,
+            t.com_vy_m_s,
+            3,
+            "m/s",
+        ),
+        (
+            "hip vertical velocity at toe-off".into(),
+            s.hip_vy_toe_off_m_s,
+            t.hip_vy_m_s,
+            3,
+            "m/s",
+        ),
+        (
+            "barbell vertical velocity at toe-off".into(),
+            s.barbell_vy_toe_off_m_s,
+            t.barbell_vy_m_s,
+            3,
+            "m/s",
+        ),
+        ("toe-off time".into(), s.toe_off_time_s, None, 4, "s"),
+        (
+            "hip angle at toe-off".into(),
+            angle(Joint::Hip),
+            t.hip_angle_deg,
+            1,
+            "deg",
+        ),
+        (
+            "knee angle at toe-off".into(),
+            angle(Joint::Knee),
+            t.knee_angle_deg,
+            1,
+            "deg",
+        ),
+        (
+            "ankle angle at toe-off".into(),
+            angle(Joint::Ankle),
+            t.ankle_angle_deg,
+            1,
+            "deg",
+        ),
+        (
+            "propulsive phase".into(),
+            s.propulsive_time_s,
+            t.propulsive_s,
+            3,
+            "s",
+        ),
+        ("flight time".into(), x.flight_time_s, t.flight_s, 3, "s"),
+        (
+            "peak vertical GRF".into(),
+            s.peak_grf_n,
+            t.peak_grf_n,
+            0,
             "N",
-        );
-    }
-    for (name, f) in [
-        (
-            "hip",
-            (|j: &crate::analysis::JointValues| j.hip) as fn(&_) -> f64,
         ),
-        ("knee", |j| j.knee),
-        ("ankle", |j| j.ankle),
-    ] {
-        line(
-            &format!("peak {name} torque"),
-            opt(s.peak_torque_nm.as_ref().map(f), 1.0, 0),
-            "-".into(),
+        (
+            "time of peak GRF before toe-off".into(),
+            s.time_of_peak_grf_before_toe_off_s,
+            t.peak_grf_before_toe_off_s,
+            3,
+            "s",
+        ),
+    ];
+    if scene.measured_grf.is_some() {
+        rows.push((
+            "GRF RMSE against the measured curve".into(),
+            s.grf_rmse_n,
+            None,
+            1,
+            "N",
+        ));
+    }
+    for j in Joint::ALL {
+        let n = j.name();
+        rows.push((
+            format!("peak {n} torque"),
+            s.peak_torque_nm.map(|v| pick(&v, j)),
+            None,
+            0,
             "N m",
-        );
-        line(
-            &format!("peak {name} power"),
-            opt(s.peak_power_w.as_ref().map(f), 1.0, 0),
-            "-".into(),
+        ));
+        rows.push((
+            format!("peak {n} power"),
+            s.peak_power_w.map(|v| pick(&v, j)),
+            None,
+            0,
             "W",
-        );
+        ));
     }
-    let measured_omega = |j: Joint| t.peak_omega_deg_s.map(|p| *p.get(j));
-    for (j, f) in [
-        (
-            Joint::Hip,
-            (|v: &JointValues| v.hip) as fn(&JointValues) -> f64,
-        ),
-        (Joint::Knee, |v| v.knee),
-        (Joint::Ankle, |v| v.ankle),
-    ] {
-        line(
-            &format!("peak {} angular velocity", j.name()),
-            opt(x.peak_omega_rad_s.as_ref().map(f), deg(1.0), 0),
-            opt(measured_omega(j), 1.0, 0),
+    for j in Joint::ALL {
+        rows.push((
+            format!("peak {} angular velocity", j.name()),
+            x.peak_omega_rad_s.map(|v| deg(pick(&v, j))),
+            t.peak_omega_deg_s.map(|p| *p.get(j)),
+            0,
             "deg/s",
-        );
+        ));
     }
-    format!(
-        "{header}{out}  total mass {:.2} kg, {} steps\n",
+    for (label, sim, measured, prec, unit) in rows {
+        out.push_str(&format!(
+            "  {label:<34} {:>10} {:>10}  {unit}\n",
+            opt(sim, 1.0, prec),
+            opt(measured, 1.0, prec)
+        ));
+    }
+    out.push_str(&format!(
+        "  total mass {:.2} kg, {} steps\n",
         s.total_mass_kg, s.steps
-    )
+    ));
+    out
+}
+
+/// A line of the human summary: label, simulated value, measured value, decimals, unit.
+type SummaryRow = (String, Option<f64>, Option<f64>, usize, &'static str);
+
+/// One joint's value.
+fn pick(v: &JointValues, j: Joint) -> f64 {
+    match j {
+        Joint::Hip => v.hip,
+        Joint::Knee => v.knee,
+        Joint::Ankle => v.ankle,
+    }
 }
 
 /// One row of a contact comparison: the setting's name and its run summary.

@@ -295,6 +295,21 @@ impl<'m> Rollout<'m> {
         (l, v)
     }
 
+    /// A passive model thrown into the air: no ground, no toe slot, no torques, every body
+    /// moving as one rigid body with COM velocity `v` and angular velocity `omega`.
+    pub fn thrown(model: &'m Model, v: DVec2, omega: f64) -> Self {
+        let mut r = Rollout::new(
+            model,
+            RolloutOptions {
+                stop: StopAt::End,
+                drive: Drive::Passive,
+            },
+        );
+        r.detach_from_ground();
+        r.throw(v, omega);
+        r
+    }
+
     /// Removes the ground and the toe slot (for free-flight experiments).
     pub fn detach_from_ground(&mut self) {
         let h = &self.model.handles;

@@ -7,21 +7,13 @@ use common::{run, scene, sets, SHIPPED};
 use squatjump::analysis::{net_vertical_impulse, summarize};
 use squatjump::engine::DVec2;
 use squatjump::rollout::Rollout;
-use squatjump::{Drive, Model, Outcome, RolloutOptions, StopAt};
+use squatjump::{Model, Outcome};
 
 #[test]
 fn free_flight_com_falls_at_g_and_angular_momentum_is_conserved() {
     let sc = scene("sj_bw.ron", &sets(&["integration.end_s=0.4"]));
     let model = Model::build(&sc);
-    let mut r = Rollout::new(
-        &model,
-        RolloutOptions {
-            stop: StopAt::End,
-            drive: Drive::Passive,
-        },
-    );
-    r.detach_from_ground();
-    r.throw(DVec2::new(0.8, 4.0), 3.0);
+    let mut r = Rollout::thrown(&model, DVec2::new(0.8, 4.0), 3.0);
     let (l0, v0) = r.momentum_about_com();
     let t0 = r.t;
     let steps = 600;
