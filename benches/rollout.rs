@@ -1,5 +1,5 @@
 //! Rollout throughput: one physics step; one rollout of each shipped scene (to toe-off and to
-//! landing, throughput in steps so criterion reports steps/s); building and cloning the world;
+//! the scene's end time, throughput in steps so criterion reports steps/s); building and cloning the world;
 //! a batch of 64 rollouts on 1 and on 2 threads (throughput in rollouts/s).
 //!
 //! `cargo bench --bench rollout`
@@ -23,7 +23,7 @@ fn model(name: &str) -> Model {
 fn rollouts(c: &mut Criterion) {
     for name in SCENES {
         let m = model(name);
-        for (label, stop) in [("toe-off", StopAt::ToeOff), ("landing", StopAt::Landing)] {
+        for (label, stop) in [("toe-off", StopAt::ToeOff), ("end", StopAt::End)] {
             let options = RolloutOptions {
                 stop,
                 ..RolloutOptions::default()
