@@ -296,15 +296,6 @@ fn run_search(
             sigma: a.sigma,
         },
     };
-    if let Method::Grid { step, window } = &method {
-        let n = search::grid_points(sc, &vars, *step, *window);
-        anyhow::ensure!(
-            n <= a.budget,
-            "the grid has {n} points, over the budget of {}: narrow it (--window-ms, \
-             --grid-step-ms) or raise --budget",
-            a.budget
-        );
-    }
     anyhow::ensure!(a.budget > 0, "--budget must be at least 1");
     let resume = match &a.resume {
         None => None,

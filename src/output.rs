@@ -104,8 +104,8 @@ fn deg(r: f64) -> f64 {
     r.to_degrees()
 }
 
-fn opt(v: Option<f64>, scale: f64, prec: usize) -> String {
-    v.map_or("-".to_string(), |v| format!("{:.*}", prec, v * scale))
+fn opt(v: Option<f64>, prec: usize) -> String {
+    v.map_or("-".to_string(), |v| format!("{:.*}", prec, v))
 }
 
 /// The human summary of a run, with the athlete's measured values beside the simulated ones.
@@ -249,8 +249,8 @@ pub fn human_summary(scene: &Scene, s: &RunSummary, x: &RunExtras) -> String {
     for (label, sim, measured, prec, unit) in rows {
         out.push_str(&format!(
             "  {label:<34} {:>10} {:>10}  {unit}\n",
-            opt(sim, 1.0, prec),
-            opt(measured, 1.0, prec)
+            opt(sim, prec),
+            opt(measured, prec)
         ));
     }
     out.push_str(&format!(
@@ -319,15 +319,15 @@ pub fn compare_table(scene: &Scene, runs: &[ContactRun]) -> String {
             "{:<18} {:>10} {:>8} {:>8} {:>12} {:>10} {:>8} {:>8} {:>9}{}\n",
             name,
             outcome,
-            opt(h, 1.0, 3),
-            opt(grf, 1.0, 0),
-            opt(before, 1.0, 3),
-            opt(push, 1.0, 3),
-            opt(angles[0], 1.0, 1),
-            opt(angles[1], 1.0, 1),
-            opt(angles[2], 1.0, 1),
+            opt(h, 3),
+            opt(grf, 0),
+            opt(before, 3),
+            opt(push, 3),
+            opt(angles[0], 1),
+            opt(angles[1], 1),
+            opt(angles[2], 1),
             if with_rmse {
-                format!(" {:>9}", opt(rmse, 1.0, 1))
+                format!(" {:>9}", opt(rmse, 1))
             } else {
                 String::new()
             }

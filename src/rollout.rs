@@ -149,16 +149,6 @@ pub struct ConstraintErrors {
     pub toe_bend_rad: f64,
 }
 
-impl Default for Joints<f64> {
-    fn default() -> Self {
-        Joints {
-            hip: 0.0,
-            knee: 0.0,
-            ankle: 0.0,
-        }
-    }
-}
-
 /// Kinematics of the model at one instant.
 #[derive(Debug, Clone, Copy)]
 struct Kinematics {
@@ -230,9 +220,6 @@ impl<'m> Rollout<'m> {
     /// A rollout at t = 0 on a fresh clone of the model's world.
     pub fn new(model: &'m Model, options: RolloutOptions) -> Self {
         let world = model.world.clone();
-        let capacity = match options.stop {
-            StopAt::ToeOff | StopAt::Landing | StopAt::End => model.max_steps + 1,
-        };
         let mut r = Rollout {
             model,
             world,
@@ -240,7 +227,7 @@ impl<'m> Rollout<'m> {
             options,
             steps: 0,
             t: 0.0,
-            record: Vec::with_capacity(capacity),
+            record: Vec::with_capacity(model.max_steps + 1),
             kin: Kinematics {
                 angle: [0.0; 3],
                 omega: [0.0; 3],

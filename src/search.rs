@@ -100,38 +100,30 @@ pub fn variables(scene: &Scene, goal: &Goal, initial_activation: bool) -> Vec<Va
         Goal::Match(_) => scene.search_bounds,
         Goal::Optimize => scene.optimize_bounds,
     };
+    let var = |joint: Joint, part: Part, [lo, hi]: [f64; 2]| {
+        let suffix = match part {
+            Part::Ramp => "ramp_s",
+            Part::Onset => "onset_s",
+            Part::Initial => "initial",
+        };
+        Variable {
+            name: format!("{}_{suffix}", joint.name()),
+            joint,
+            part,
+            lo,
+            hi,
+            resolution: 1e-3,
+        }
+    };
     let mut v = Vec::new();
     for j in Joint::ALL {
-        v.push(Variable {
-            name: format!("{}_ramp_s", j.name()),
-            joint: j,
-            part: Part::Ramp,
-            lo: b.ramp_s[0],
-            hi: b.ramp_s[1],
-            resolution: 1e-3,
-        });
+        v.push(var(j, Part::Ramp, b.ramp_s));
         if j != Joint::Hip {
-            v.push(Variable {
-                name: format!("{}_onset_s", j.name()),
-                joint: j,
-                part: Part::Onset,
-                lo: b.onset_s[0],
-                hi: b.onset_s[1],
-                resolution: 1e-3,
-            });
+            v.push(var(j, Part::Onset, b.onset_s));
         }
     }
     if initial_activation {
-        for j in Joint::ALL {
-            v.push(Variable {
-                name: format!("{}_initial", j.name()),
-                joint: j,
-                part: Part::Initial,
-                lo: 0.001,
-                hi: 1.0,
-                resolution: 1e-3,
-            });
-        }
+        v.extend(Joint::ALL.map(|j| var(j, Part::Initial, [0.001, 1.0])));
     }
     v
 }
@@ -623,14 +615,6 @@ pub fn search(
         interrupted: ev.is_interrupted(),
         history: st.history.clone(),
     })
-}
-
-/// Number of points of a grid search (to check it against the budget before starting).
-pub fn grid_points(scene: &Scene, vars: &[Variable], step: u32, window: Option<u32>) -> usize {
-    grid_axes(scene, vars, step, window)
-        .iter()
-        .map(|a| a.len())
-        .product()
 }
 
 fn grid_axes(scene: &Scene, vars: &[Variable], step: u32, window: Option<u32>) -> Vec<Vec<f64>> {
