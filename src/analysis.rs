@@ -33,6 +33,10 @@ impl From<[f64; 3]> for JointValues {
 pub struct RunSummary {
     /// "jumped" | "no_takeoff" | "fell" | "diverged".
     pub outcome: Outcome,
+    /// Origin of the activation clock: "start" (t = 0) or "release" (the end of the hold).
+    pub activation_clock: &'static str,
+    /// Duration of the static hold at the start, s.
+    pub hold_s: f64,
     /// v^2 / (2 g) with v the system COM vertical velocity at toe-off, m.
     pub jump_height_m: Option<f64>,
     /// System COM vertical velocity at toe-off, m/s.
@@ -149,6 +153,8 @@ pub fn summarize(r: &RolloutResult) -> RunSummary {
     let have_push = valid && !push.is_empty();
     RunSummary {
         outcome: r.outcome,
+        activation_clock: r.activation_clock.name(),
+        hold_s: r.hold_s,
         jump_height_m: toe.map(|s| s.com_v[1].max(0.0).powi(2) / (2.0 * g)),
         com_vy_toe_off_m_s: toe.map(|s| s.com_v[1]),
         toe_off_time_s: toe.map(|s| s.t),

@@ -32,6 +32,10 @@ enum ModelArg {
 struct SceneArgs {
     /// The scene file (RON).
     scene: PathBuf,
+    /// Use this subject file instead of the scene's subject (e.g.
+    /// scenes/subject_athlete_toe_deg.ron, the toe read in N m/deg).
+    #[arg(long, value_name = "FILE")]
+    subject: Option<PathBuf>,
     /// Time step, s.
     #[arg(long)]
     dt: Option<f64>,
@@ -53,6 +57,9 @@ struct SceneArgs {
 impl SceneArgs {
     fn overrides(&self) -> Vec<Override> {
         let mut o = Vec::new();
+        if let Some(path) = &self.subject {
+            o.push(Override::Subject(path.clone()));
+        }
         if let Some(dt) = self.dt {
             o.push(Override::Dt(dt));
         }
@@ -158,6 +165,44 @@ struct SearchArgs {
     /// CMA-ES: initial step size, as a fraction of each range.
     #[arg(long, default_value_t = 0.3)]
     sigma: f64,
+    /// Skip the intervals of how well each variable is determined (they cost about as much
+    /// as the search).
+    #[arg(long)]
+    no_intervals: bool,
+    #[command(flatten)]
+    profile: ProfileArgs,
+}
+
+/// How the intervals around a best point are found.
+#[derive(clap::Args)]
+struct ProfileArgs {
+    /// Intervals: the score tolerance above the best (score units: deg-equivalents for
+    /// `match`, cm of jump height for `optimize`).
+    #[arg(long, default_value_t = 0.5)]
+    interval_tol: f64,
+    /// Intervals: step of the profile walk, ms (the edge is then bisected to 1 ms).
+    #[arg(long, default_value_t = 8)]
+    profile_step_ms: u32,
+    /// Intervals: evaluations of each re-optimisation of the other variables (CMA-ES).
+    #[arg(long, default_value_t = 80)]
+    profile_budget: usize,
+    /// Intervals: farthest distance walked from the best value, ms (default: the bounds).
+    #[arg(long)]
+    profile_span_ms: Option<f64>,
+}
+
+impl ProfileArgs {
+    fn options(&self, seed: u64, threads: usize) -> search::ProfileOptions {
+        search::ProfileOptions {
+            tolerance: self.interval_tol,
+            step: self.profile_step_ms,
+            inner_budget: self.profile_budget,
+            span: self.profile_span_ms.map(|ms| ms * 1e-3),
+            only: None,
+            seed,
+            threads,
+        }
+    }
 }
 
 #[derive(Subcommand)]
@@ -167,7 +212,9 @@ enum Command {
         #[command(flatten)]
         search: SearchArgs,
         /// Quantities to score (default: the scene's `match_score`): hip_angle,
-        /// knee_angle, ankle_angle, hip_vy, com_vy, barbell_vy.
+        /// knee_angle, ankle_angle, hip_vy, com_vy, barbell_vy (at toe-off), and the push-off
+        /// terms peak_grf, peak_grf_time (time of the peak before toe-off) and
+        /// propulsive_time, each scaled by the scene's `match_scales`.
         #[arg(long, value_delimiter = ',')]
         score: Vec<String>,
     },
@@ -178,6 +225,27 @@ enum Command {
         /// Also search the three initial activation levels (0.001 to 1).
         #[arg(long)]
         initial_activation: bool,
+    },
+    /// How well the timings of a `match` or `optimize` result are determined: for each
+    /// variable, the interval around the best value inside which the score stays within
+    /// --interval-tol of the best, with the others held fixed and with them re-optimised.
+    Profile {
+        #[command(flatten)]
+        scene: SceneArgs,
+        /// The JSON result of `match` or `optimize` (`--out FILE` or `--json`).
+        #[arg(long, value_name = "RESULT.json")]
+        timings_from: PathBuf,
+        #[command(flatten)]
+        profile: ProfileArgs,
+        /// Seed of the re-optimisations.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Threads (default: the machine's cores). The result does not depend on it.
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Print one JSON object instead of the human summary.
+        #[arg(long)]
+        json: bool,
     },
     /// Measure rollout throughput: N rollouts with activation timings drawn by seed inside
     /// the scene's search bounds, on T threads.
@@ -217,7 +285,8 @@ enum Command {
         /// Print one JSON object instead of the human summary.
         #[arg(long)]
         json: bool,
-        /// Write the per-step record to this CSV file.
+        /// Write the per-step record to this CSV file (and FILE.json beside it: the scene's
+        /// settings, activation clock included, and the summary).
         #[arg(long, value_name = "FILE")]
         csv: Option<PathBuf>,
     },
@@ -257,6 +326,8 @@ fn landing() -> RolloutOptions {
 /// The result of `match` / `optimize --json`.
 #[derive(serde::Serialize)]
 struct SearchReport {
+    goal: &'static str,
+    score_terms: Vec<&'static str>,
     method: &'static str,
     seed: u64,
     best_variables: std::collections::BTreeMap<String, f64>,
@@ -267,7 +338,68 @@ struct SearchReport {
     wall_s: f64,
     evaluations_per_s: f64,
     interrupted: bool,
+    /// {name: [lo, hi]}: the others re-optimised (a profile); absent with --no-intervals.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    intervals: Option<std::collections::BTreeMap<String, [f64; 2]>>,
+    /// {name: [lo, hi]}: the others held at the best point.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    intervals_others_fixed: Option<std::collections::BTreeMap<String, [f64; 2]>>,
+    /// The intervals in full (tolerance, open ends, evaluations).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    profile: Option<search::ProfileResult>,
+    activation_clock: &'static str,
+    hold_s: f64,
     best_run: analysis::RunSummary,
+}
+
+fn goal_name(goal: &Goal) -> &'static str {
+    match goal {
+        Goal::Match(_) => "match",
+        Goal::Optimize => "optimize",
+    }
+}
+
+fn goal_terms(goal: &Goal) -> Vec<&'static str> {
+    match goal {
+        Goal::Match(terms) => terms.iter().map(|t| t.name()).collect(),
+        Goal::Optimize => Vec::new(),
+    }
+}
+
+/// Runs the profile with a progress bar.
+fn run_profile(
+    sc: &squatjump::Scene,
+    vars: &[search::Variable],
+    goal: &Goal,
+    best_x: &[f64],
+    best_score: f64,
+    options: &search::ProfileOptions,
+) -> anyhow::Result<search::ProfileResult> {
+    let walks = 2 * vars.len();
+    let bar = progress(walks as u64, "interval walks");
+    let r = search::profile(sc, vars, goal, best_x, best_score, options, &|n, _| {
+        bar.set_position(n as u64)
+    })?;
+    bar.finish_and_clear();
+    Ok(r)
+}
+
+type IntervalMaps = (
+    std::collections::BTreeMap<String, [f64; 2]>,
+    std::collections::BTreeMap<String, [f64; 2]>,
+);
+
+fn interval_maps(p: &search::ProfileResult) -> IntervalMaps {
+    (
+        p.intervals
+            .iter()
+            .map(|i| (i.name.clone(), i.profile))
+            .collect(),
+        p.intervals
+            .iter()
+            .map(|i| (i.name.clone(), i.fixed))
+            .collect(),
+    )
 }
 
 fn run_search(
@@ -334,7 +466,22 @@ fn run_search(
     let best_scene = search::apply(sc, &vars, &result.best_x);
     let best = squatjump::simulate(&Model::build(&best_scene), landing());
     let best_run = analysis::summarize(&best);
+    let profile = if a.no_intervals || result.interrupted {
+        None
+    } else {
+        Some(run_profile(
+            sc,
+            &vars,
+            &goal,
+            &result.best_x,
+            result.best_score,
+            &a.profile.options(a.seed, threads),
+        )?)
+    };
+    let maps = profile.as_ref().map(interval_maps);
     let report = SearchReport {
+        goal: goal_name(&goal),
+        score_terms: goal_terms(&goal),
         method: options.method.name(),
         seed: a.seed,
         best_variables: vars
@@ -349,6 +496,11 @@ fn run_search(
         wall_s: result.wall_s,
         evaluations_per_s: result.evaluations as f64 / result.wall_s.max(1e-9),
         interrupted: result.interrupted,
+        intervals: maps.as_ref().map(|m| m.0.clone()),
+        intervals_others_fixed: maps.map(|m| m.1),
+        profile,
+        activation_clock: sc.activation.clock.name(),
+        hold_s: sc.hold_s,
         best_run,
     };
     let json = serde_json::to_string_pretty(&report)?;
@@ -362,7 +514,7 @@ fn run_search(
         println!("{json}");
     } else {
         let kind = match goal {
-            Goal::Match(_) => "matching (SPEC 10 score, deg)",
+            Goal::Match(_) => "matching (score in deg-equivalents, docs/model.md §10)",
             Goal::Optimize => {
                 "jump-height optimisation (score: -h in cm, 10 cm off per limit violation)"
             }
@@ -388,6 +540,9 @@ fn run_search(
                 search::Part::Initial => println!("  {:<16} {:>8.3}", v.name, x),
                 _ => println!("  {:<16} {:>8.1} ms", v.name, x * 1e3),
             }
+        }
+        if let Some(p) = &report.profile {
+            print!("{}", output::intervals_text(p, &vars));
         }
         print!(
             "{}",
@@ -426,7 +581,19 @@ fn run() -> anyhow::Result<()> {
             bar.finish_and_clear();
             let report = bench::report(&timed, threads, wall);
             if json {
-                println!("{}", serde_json::to_string_pretty(&report)?);
+                #[derive(serde::Serialize)]
+                struct BenchJson<'a> {
+                    #[serde(flatten)]
+                    report: &'a bench::BenchReport,
+                    activation_clock: &'static str,
+                    hold_s: f64,
+                }
+                let out = BenchJson {
+                    report: &report,
+                    activation_clock: sc.activation.clock.name(),
+                    hold_s: sc.hold_s,
+                };
+                println!("{}", serde_json::to_string_pretty(&out)?);
             } else {
                 print!(
                     "{}",
@@ -478,8 +645,8 @@ fn run() -> anyhow::Result<()> {
                     .map(|n| {
                         ScoreTerm::parse(n).ok_or_else(|| {
                             anyhow::anyhow!(
-                                "--score: `{n}` is none of hip_angle, knee_angle, ankle_angle, \
-                                 hip_vy, com_vy, barbell_vy"
+                                "--score: `{n}` is none of {}",
+                                ScoreTerm::ALL.map(ScoreTerm::name).join(", ")
                             )
                         })
                     })
@@ -487,6 +654,68 @@ fn run() -> anyhow::Result<()> {
             };
             squatjump::search::check_targets(&sc, &terms)?;
             run_search(&sc, Goal::Match(terms), &search, false)?;
+        }
+        Command::Profile {
+            scene,
+            timings_from,
+            profile,
+            seed,
+            threads,
+            json,
+        } => {
+            let sc = squatjump::load_scene(&scene.scene, &scene.overrides())?;
+            let text = std::fs::read_to_string(&timings_from)
+                .map_err(|e| anyhow::anyhow!("{}: {e}", timings_from.display()))?;
+            let saved = search::SavedResult::parse(&text)
+                .map_err(|m| anyhow::anyhow!("{}: {m}", timings_from.display()))?;
+            let goal = saved.goal()?;
+            if let Goal::Match(terms) = &goal {
+                search::check_targets(&sc, terms)?;
+            }
+            let vars = search::variables(&sc, &goal, saved.has_initial_activation());
+            let best_x = saved.values(&vars)?;
+            let best_score = search::score(&sc, &vars, &goal, &best_x);
+            anyhow::ensure!(
+                best_score < search::FAILURE_SCORE,
+                "the timings of {} do not jump in this scene",
+                timings_from.display()
+            );
+            let threads = threads
+                .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+            let p = run_profile(
+                &sc,
+                &vars,
+                &goal,
+                &best_x,
+                best_score,
+                &profile.options(seed, threads),
+            )?;
+            if json {
+                let (profiled, fixed) = interval_maps(&p);
+                let v = serde_json::json!({
+                    "goal": goal_name(&goal),
+                    "score_terms": goal_terms(&goal),
+                    "best_variables": vars.iter().zip(&best_x).map(|(v, x)| (v.name.clone(), *x)).collect::<std::collections::BTreeMap<_, _>>(),
+                    "best_score": best_score,
+                    "intervals": profiled,
+                    "intervals_others_fixed": fixed,
+                    "profile": p,
+                    "activation_clock": sc.activation.clock.name(),
+                    "hold_s": sc.hold_s,
+                });
+                println!("{}", serde_json::to_string_pretty(&v)?);
+            } else {
+                println!(
+                    "{} — {} ({}), activation clock {}, hold {} s, score {:.4} at the given timings",
+                    sc.name,
+                    goal_name(&goal),
+                    goal_terms(&goal).join(", "),
+                    sc.activation.clock.name(),
+                    sc.hold_s,
+                    best_score
+                );
+                print!("{}", output::intervals_text(&p, &vars));
+            }
         }
         Command::Optimize {
             search,
@@ -503,6 +732,13 @@ fn run() -> anyhow::Result<()> {
             let summary = analysis::summarize_against(&result, measured.as_ref());
             if let Some(path) = csv {
                 output::write_atomic(&path, &output::record_csv(&result.record)?)?;
+                // FILE.json beside FILE.csv: the scene's settings and the summary.
+                let mut sidecar = path.clone().into_os_string();
+                sidecar.push(".json");
+                output::write_atomic(
+                    std::path::Path::new(&sidecar),
+                    &output::run_settings_json(&sc, &summary)?,
+                )?;
             }
             if json {
                 println!("{}", serde_json::to_string_pretty(&summary)?);

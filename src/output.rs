@@ -70,6 +70,76 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     result.map_err(io)
 }
 
+/// The JSON written beside a CSV record: `{"scene": <the scene, subject inline>,
+/// "activation_clock", "hold_s", "summary": <the run summary>}`, so that the CSV's numbers
+/// can always be traced to the settings that made them.
+pub fn run_settings_json(scene: &Scene, summary: &RunSummary) -> Result<Vec<u8>> {
+    let v = serde_json::json!({
+        "scene": scene,
+        "activation_clock": scene.activation.clock.name(),
+        "hold_s": scene.hold_s,
+        "summary": summary,
+    });
+    serde_json::to_vec_pretty(&v).map_err(|e| Error::Output(format!("JSON: {e}")))
+}
+
+/// The intervals of a profile, one line per variable and version, e.g.
+/// `hip_ramp_s  153.0 ms: 141.0–166.0 ms within +0.5 (others re-optimised)`; an end marked
+/// `≤`/`≥` is where the walk stopped (a bound or the span), not where the score rose.
+pub fn intervals_text(
+    p: &crate::search::ProfileResult,
+    vars: &[crate::search::Variable],
+) -> String {
+    use crate::search::Part;
+    let mut out = format!(
+        "  intervals within +{} of the best score {:.4}:\n",
+        p.tolerance, p.best_score
+    );
+    for i in &p.intervals {
+        let initial = vars
+            .iter()
+            .find(|v| v.name == i.name)
+            .is_some_and(|v| v.part == Part::Initial);
+        let (scale, unit, prec) = if initial {
+            (1.0, "", 3)
+        } else {
+            (1e3, " ms", 1)
+        };
+        let end = |x: f64, open: bool, lo: bool| {
+            let mark = if open {
+                if lo {
+                    "≤"
+                } else {
+                    "≥"
+                }
+            } else {
+                ""
+            };
+            format!("{mark}{:.*}", prec, x * scale)
+        };
+        for (what, [lo, hi], [olo, ohi]) in [
+            ("others re-optimised", i.profile, i.profile_open),
+            ("others fixed", i.fixed, i.fixed_open),
+        ] {
+            out += &format!(
+                "  {:<16} {:>7.*}{unit}: {}–{}{unit} ({what})\n",
+                i.name,
+                prec,
+                i.best * scale,
+                end(lo, olo, true),
+                end(hi, ohi, false),
+            );
+        }
+    }
+    out += &format!("  ({} evaluations in {:.1} s)\n", p.evaluations, p.wall_s);
+    if let Some((s, _)) = &p.better {
+        out += &format!(
+            "  note: the walks met a better score, {s:.4}: the search had not converged\n"
+        );
+    }
+    out
+}
+
 /// The per-step record as CSV text (header row, then one row per step; an empty cell where a
 /// value does not apply, such as `barbell_vy` without a barbell).
 pub fn record_csv(record: &[Sample]) -> Result<Vec<u8>> {

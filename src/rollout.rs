@@ -11,7 +11,7 @@ use crate::engine::rapier::prelude::*;
 use crate::engine::{float, real, relative_angle, relative_cos_sin, to_d, DVec2};
 
 use crate::model::{JointAnchors, Model, World};
-use crate::scene::{Joint, Joints, ANKLE_LIMIT_RAD};
+use crate::scene::{ActivationClock, Joint, Joints, ANKLE_LIMIT_RAD};
 
 /// One row of the record: the state at the end of a step, and the torques, activations and
 /// ground reaction that acted during it. SI units, rad.
@@ -210,6 +210,8 @@ pub struct RolloutResult {
     pub dt: f64,
     /// Start of the push-off (end of the hold), s.
     pub hold_s: f64,
+    /// Origin of the activation clock the run used.
+    pub activation_clock: ActivationClock,
     /// Total mass, kg.
     pub total_mass_kg: f64,
     /// Gravity, m/s^2.
@@ -723,6 +725,7 @@ impl<'m> Rollout<'m> {
             steps: self.steps,
             dt: scene.integration.dt_s,
             hold_s: scene.hold_s,
+            activation_clock: scene.activation.clock,
             total_mass_kg: self.model.total_mass_kg,
             gravity_m_s2: scene.gravity_m_s2,
         }

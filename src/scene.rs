@@ -413,6 +413,88 @@ pub struct Targets {
     pub peak_omega_deg_s: Option<Joints<f64>>,
 }
 
+/// A quantity of the matching score (docs/model.md §10): a toe-off value or a push-off
+/// figure of the simulated jump, compared with the athlete's.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum ScoreTerm {
+    /// Hip angle at toe-off (deg).
+    HipAngle,
+    /// Knee angle at toe-off (deg).
+    KneeAngle,
+    /// Ankle angle at toe-off (deg).
+    AnkleAngle,
+    /// Hip vertical velocity at toe-off (m/s, weight 50).
+    HipVy,
+    /// System COM vertical velocity at toe-off (m/s, weight 50).
+    ComVy,
+    /// Barbell vertical velocity at toe-off (m/s, weight 50).
+    BarbellVy,
+    /// Peak vertical GRF over the push-off (N, scaled by `match_scales.peak_grf_n`).
+    PeakGrf,
+    /// Time of the peak vertical GRF before toe-off (s, scaled by
+    /// `match_scales.peak_grf_time_s`).
+    PeakGrfTime,
+    /// Propulsive time, end of the hold to toe-off (s, scaled by
+    /// `match_scales.propulsive_time_s`).
+    PropulsiveTime,
+}
+
+impl ScoreTerm {
+    /// Every term, in the order of [`ScoreTerm::name`]'s list.
+    pub const ALL: [ScoreTerm; 9] = [
+        ScoreTerm::HipAngle,
+        ScoreTerm::KneeAngle,
+        ScoreTerm::AnkleAngle,
+        ScoreTerm::HipVy,
+        ScoreTerm::ComVy,
+        ScoreTerm::BarbellVy,
+        ScoreTerm::PeakGrf,
+        ScoreTerm::PeakGrfTime,
+        ScoreTerm::PropulsiveTime,
+    ];
+
+    /// The command-line name (`hip_angle`, `com_vy`, `peak_grf`, ...).
+    pub fn name(self) -> &'static str {
+        match self {
+            ScoreTerm::HipAngle => "hip_angle",
+            ScoreTerm::KneeAngle => "knee_angle",
+            ScoreTerm::AnkleAngle => "ankle_angle",
+            ScoreTerm::HipVy => "hip_vy",
+            ScoreTerm::ComVy => "com_vy",
+            ScoreTerm::BarbellVy => "barbell_vy",
+            ScoreTerm::PeakGrf => "peak_grf",
+            ScoreTerm::PeakGrfTime => "peak_grf_time",
+            ScoreTerm::PropulsiveTime => "propulsive_time",
+        }
+    }
+
+    /// Parses a command-line name.
+    pub fn parse(name: &str) -> Option<ScoreTerm> {
+        ScoreTerm::ALL.into_iter().find(|t| t.name() == name.trim())
+    }
+
+    /// The toe-off terms of the original scores (angles and velocities at toe-off).
+    pub fn is_toe_off(self) -> bool {
+        !matches!(
+            self,
+            ScoreTerm::PeakGrf | ScoreTerm::PeakGrfTime | ScoreTerm::PropulsiveTime
+        )
+    }
+}
+
+/// How the push-off terms of the matching score are scaled (docs/model.md §10): a difference
+/// of one scale counts like 10 deg of a toe-off angle.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MatchScales {
+    /// Peak vertical GRF, N.
+    pub peak_grf_n: f64,
+    /// Time of the peak GRF before toe-off, s.
+    pub peak_grf_time_s: f64,
+    /// Propulsive time, s.
+    pub propulsive_time_s: f64,
+}
+
 /// A scene, generic in how its subject is held: [`SceneFile`] as written on disk (a subject
 /// source), [`Scene`] once loaded (the subject itself).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -455,8 +537,10 @@ pub struct SceneOf<S> {
     pub search_bounds: SearchBounds,
     /// Bounds of the activation timings for the jump-height optimisation (SPEC 11).
     pub optimize_bounds: SearchBounds,
-    /// The toe-off quantities the matching score compares (SPEC 10).
-    pub match_score: Vec<crate::search::ScoreTerm>,
+    /// The quantities the matching score compares (docs/model.md §10).
+    pub match_score: Vec<ScoreTerm>,
+    /// Scales of the push-off score terms (docs/model.md §10).
+    pub match_scales: MatchScales,
     /// A measured vertical GRF curve (CSV with columns `t`, s relative to toe-off, and
     /// `grf_y`, N), relative to the scene file; once loaded, the resolved path.
     pub measured_grf: Option<String>,
@@ -494,6 +578,8 @@ impl Scene {
 /// A command-line change to a loaded scene.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Override {
+    /// `--subject`: replace the scene's subject by the one in this subject file.
+    Subject(PathBuf),
     /// `--dt`: the time step, s.
     Dt(f64),
     /// `--model`: the torque model.
@@ -563,6 +649,7 @@ pub fn parse_scene(path: &Path, text: &str, overrides: &[Override]) -> Result<Sc
         search_bounds: file.search_bounds,
         optimize_bounds: file.optimize_bounds,
         match_score: file.match_score,
+        match_scales: file.match_scales,
         measured_grf: file
             .measured_grf
             .map(|rel| scene_dir(path).join(rel).to_string_lossy().into_owned()),
@@ -656,6 +743,16 @@ pub fn load_measured_grf(scene: &Scene) -> Result<Option<GrfCurve>> {
 
 fn apply_override(scene: &mut Scene, o: &Override) -> Result<()> {
     match o {
+        Override::Subject(path) => {
+            let text = read(path)?;
+            let subject: Subject = parse(path, &text)?;
+            validate_subject(&subject).map_err(|(field, message)| Error::Invalid {
+                path: path.clone(),
+                field: format!("subject.{field}"),
+                message,
+            })?;
+            scene.subject = subject;
+        }
         Override::Dt(dt) => scene.integration.dt_s = *dt,
         Override::Model(m) => scene.torque_model = *m,
         Override::Load(kg) => {
@@ -1074,6 +1171,10 @@ pub fn validate(s: &Scene) -> std::result::Result<(), Invalid> {
             in_range(&field, hi, lo, 10.0)?;
         }
     }
+    let m = &s.match_scales;
+    finite_positive("match_scales.peak_grf_n", m.peak_grf_n)?;
+    finite_positive("match_scales.peak_grf_time_s", m.peak_grf_time_s)?;
+    finite_positive("match_scales.propulsive_time_s", m.propulsive_time_s)?;
     let t = &s.targets;
     for (name, v) in [
         ("targets.com_vy_m_s", t.com_vy_m_s),
@@ -1138,6 +1239,7 @@ pub fn to_ron(scene: &Scene) -> Result<String> {
         search_bounds: scene.search_bounds,
         optimize_bounds: scene.optimize_bounds,
         match_score: scene.match_score.clone(),
+        match_scales: scene.match_scales,
         measured_grf: scene.measured_grf.clone(),
         targets: scene.targets,
     };

@@ -18,47 +18,21 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::analysis::summarize;
+use crate::analysis::RunSummary;
 use crate::error::{Error, Result};
 use crate::model::Model;
 use crate::rollout::{simulate, Outcome, RolloutOptions, StopAt};
 use crate::scene::{Joint, Scene};
 
-/// A quantity of the SPEC 10 matching score.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum ScoreTerm {
-    /// Hip angle at toe-off (deg).
-    HipAngle,
-    /// Knee angle at toe-off (deg).
-    KneeAngle,
-    /// Ankle angle at toe-off (deg).
-    AnkleAngle,
-    /// Hip vertical velocity at toe-off (m/s, weight 50).
-    HipVy,
-    /// System COM vertical velocity at toe-off (m/s, weight 50).
-    ComVy,
-    /// Barbell vertical velocity at toe-off (m/s, weight 50).
-    BarbellVy,
-}
+pub mod profile;
 
-impl ScoreTerm {
-    /// Parses a command-line name (`hip_angle`, `com_vy`, ...).
-    pub fn parse(name: &str) -> Option<ScoreTerm> {
-        Some(match name.trim() {
-            "hip_angle" => ScoreTerm::HipAngle,
-            "knee_angle" => ScoreTerm::KneeAngle,
-            "ankle_angle" => ScoreTerm::AnkleAngle,
-            "hip_vy" => ScoreTerm::HipVy,
-            "com_vy" => ScoreTerm::ComVy,
-            "barbell_vy" => ScoreTerm::BarbellVy,
-            _ => return None,
-        })
-    }
-}
+pub use crate::scene::ScoreTerm;
+pub use profile::{profile, Interval, ProfileOptions, ProfileResult};
 
 /// What a search looks for.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Goal {
-    /// Minimise the SPEC 10 score against the scene's targets over these terms.
+    /// Minimise the matching score (docs/model.md §10) against the scene's targets over these terms.
     Match(Vec<ScoreTerm>),
     /// Maximise the jump height (SPEC 11), 0.10 m off for an anatomical-limit violation.
     Optimize,
@@ -161,12 +135,73 @@ pub fn current(scene: &Scene, vars: &[Variable]) -> Vec<f64> {
         .collect()
 }
 
+/// The part of a saved `match` / `optimize` JSON result that names a point: its goal, its
+/// score terms and its best variables (for `squatjump profile --timings-from`).
+#[derive(Debug, Clone, Deserialize)]
+pub struct SavedResult {
+    /// "match" or "optimize".
+    pub goal: String,
+    /// The matching score's terms (empty for `optimize`).
+    #[serde(default)]
+    pub score_terms: Vec<String>,
+    /// The best point, by variable name (s for times).
+    pub best_variables: std::collections::BTreeMap<String, f64>,
+}
+
+impl SavedResult {
+    /// Parses the JSON text of a result.
+    pub fn parse(text: &str) -> std::result::Result<SavedResult, String> {
+        serde_json::from_str(text).map_err(|e| {
+            format!(
+                "not a `match` or `optimize` result (line {}, column {}): {e}",
+                e.line(),
+                e.column()
+            )
+        })
+    }
+
+    /// The goal it was searched for.
+    pub fn goal(&self) -> Result<Goal> {
+        let bad = |m: String| Error::Output(m);
+        match self.goal.as_str() {
+            "optimize" => Ok(Goal::Optimize),
+            "match" => self
+                .score_terms
+                .iter()
+                .map(|n| {
+                    ScoreTerm::parse(n).ok_or_else(|| bad(format!("unknown score term `{n}`")))
+                })
+                .collect::<Result<Vec<_>>>()
+                .map(Goal::Match),
+            other => Err(bad(format!(
+                "goal `{other}` is neither \"match\" nor \"optimize\""
+            ))),
+        }
+    }
+
+    /// Whether the initial activations were searched too.
+    pub fn has_initial_activation(&self) -> bool {
+        self.best_variables.keys().any(|k| k.ends_with("_initial"))
+    }
+
+    /// The values of `vars`, by name.
+    pub fn values(&self, vars: &[Variable]) -> Result<Vec<f64>> {
+        vars.iter()
+            .map(|v| {
+                self.best_variables.get(&v.name).copied().ok_or_else(|| {
+                    Error::Output(format!("the result has no value for `{}`", v.name))
+                })
+            })
+            .collect()
+    }
+}
+
 /// Score of a run that did not jump (or diverged, or fell): finite, and worse than any jump.
 pub const FAILURE_SCORE: f64 = 1.0e4;
 
 /// Evaluates one point: the rollout to toe-off and its score (lower is better). Matching:
-/// the SPEC 10 score (deg, with velocities weighted by 50). Optimising: minus the jump height
-/// in cm, 10 cm worse for an anatomical-limit violation.
+/// the score of [`match_score`]. Optimising: minus the jump height in cm, 10 cm worse for an
+/// anatomical-limit violation.
 pub fn score(scene: &Scene, vars: &[Variable], goal: &Goal, x: &[f64]) -> f64 {
     let sc = apply(scene, vars, x);
     let result = simulate(
@@ -180,7 +215,7 @@ pub fn score(scene: &Scene, vars: &[Variable], goal: &Goal, x: &[f64]) -> f64 {
         return FAILURE_SCORE;
     }
     let s = summarize(&result);
-    match goal {
+    let value = match goal {
         Goal::Optimize => {
             let h = s.jump_height_m.unwrap_or(0.0);
             let penalty = if s.limit_violations.is_empty() {
@@ -190,35 +225,63 @@ pub fn score(scene: &Scene, vars: &[Variable], goal: &Goal, x: &[f64]) -> f64 {
             };
             -(h - penalty) * 100.0
         }
-        Goal::Match(terms) => {
-            let t = &scene.targets;
-            let a = s.angles_toe_off_rad;
-            let mut sum = 0.0;
-            let mut n = 0usize;
-            for term in terms {
-                let (sim, target, weight) = match term {
-                    ScoreTerm::HipAngle => (a.map(|a| a.hip.to_degrees()), t.hip_angle_deg, 1.0),
-                    ScoreTerm::KneeAngle => (a.map(|a| a.knee.to_degrees()), t.knee_angle_deg, 1.0),
-                    ScoreTerm::AnkleAngle => {
-                        (a.map(|a| a.ankle.to_degrees()), t.ankle_angle_deg, 1.0)
-                    }
-                    ScoreTerm::HipVy => (s.hip_vy_toe_off_m_s, t.hip_vy_m_s, 50.0),
-                    ScoreTerm::ComVy => (s.com_vy_toe_off_m_s, t.com_vy_m_s, 50.0),
-                    ScoreTerm::BarbellVy => (s.barbell_vy_toe_off_m_s, t.barbell_vy_m_s, 50.0),
-                };
-                if let (Some(sim), Some(target)) = (sim, target) {
-                    sum += (weight * (sim - target)).powi(2);
-                    n += 1;
-                }
-            }
-            let value = (sum / n.max(1) as f64).sqrt();
-            if value.is_finite() {
-                value
-            } else {
-                FAILURE_SCORE
-            }
+        Goal::Match(terms) => match_score(scene, terms, &s),
+    };
+    if value.is_finite() {
+        value
+    } else {
+        FAILURE_SCORE
+    }
+}
+
+/// The simulated value, the measured value and the weight of one score term (docs/model.md
+/// §10): angles in deg (weight 1), velocities in m/s (weight 50), the push-off terms weighted
+/// 10 / scale so that one scale counts like 10 deg.
+pub fn term_values(
+    scene: &Scene,
+    term: ScoreTerm,
+    s: &RunSummary,
+) -> (Option<f64>, Option<f64>, f64) {
+    let t = &scene.targets;
+    let m = &scene.match_scales;
+    let a = s.angles_toe_off_rad;
+    match term {
+        ScoreTerm::HipAngle => (a.map(|a| a.hip.to_degrees()), t.hip_angle_deg, 1.0),
+        ScoreTerm::KneeAngle => (a.map(|a| a.knee.to_degrees()), t.knee_angle_deg, 1.0),
+        ScoreTerm::AnkleAngle => (a.map(|a| a.ankle.to_degrees()), t.ankle_angle_deg, 1.0),
+        ScoreTerm::HipVy => (s.hip_vy_toe_off_m_s, t.hip_vy_m_s, 50.0),
+        ScoreTerm::ComVy => (s.com_vy_toe_off_m_s, t.com_vy_m_s, 50.0),
+        ScoreTerm::BarbellVy => (s.barbell_vy_toe_off_m_s, t.barbell_vy_m_s, 50.0),
+        ScoreTerm::PeakGrf => (s.peak_grf_n, t.peak_grf_n, 10.0 / m.peak_grf_n),
+        ScoreTerm::PeakGrfTime => (
+            s.time_of_peak_grf_before_toe_off_s,
+            t.peak_grf_before_toe_off_s,
+            10.0 / m.peak_grf_time_s,
+        ),
+        ScoreTerm::PropulsiveTime => (
+            s.propulsive_time_s,
+            t.propulsive_s,
+            10.0 / m.propulsive_time_s,
+        ),
+    }
+}
+
+/// The matching score of a run (docs/model.md §10): the RMS of the weighted differences over
+/// the terms that have both a simulated and a measured value, in deg-equivalents.
+/// [`FAILURE_SCORE`] when no term has both.
+pub fn match_score(scene: &Scene, terms: &[ScoreTerm], s: &RunSummary) -> f64 {
+    let mut sum = 0.0;
+    let mut n = 0usize;
+    for &term in terms {
+        if let (Some(sim), Some(target), weight) = term_values(scene, term, s) {
+            sum += (weight * (sim - target)).powi(2);
+            n += 1;
         }
     }
+    if n == 0 {
+        return FAILURE_SCORE;
+    }
+    (sum / n as f64).sqrt()
 }
 
 /// Checks that the scene has a target for every score term.
@@ -232,12 +295,18 @@ pub fn check_targets(scene: &Scene, terms: &[ScoreTerm]) -> Result<()> {
             ScoreTerm::HipVy => t.hip_vy_m_s.is_some(),
             ScoreTerm::ComVy => t.com_vy_m_s.is_some(),
             ScoreTerm::BarbellVy => t.barbell_vy_m_s.is_some() && scene.barbell.is_some(),
+            ScoreTerm::PeakGrf => t.peak_grf_n.is_some(),
+            ScoreTerm::PeakGrfTime => t.peak_grf_before_toe_off_s.is_some(),
+            ScoreTerm::PropulsiveTime => t.propulsive_s.is_some(),
         };
         if !have {
             return Err(Error::Invalid {
                 path: PathBuf::from(&scene.name),
                 field: "match_score".into(),
-                message: format!("{term:?} is scored but the scene has no measured value for it"),
+                message: format!(
+                    "`{}` is scored but the scene has no measured value for it",
+                    term.name()
+                ),
             });
         }
     }

@@ -100,7 +100,7 @@ fn csv_has_the_documented_columns_and_one_row_per_step() {
     let rows: Vec<csv::StringRecord> = r.records().map(|x| x.unwrap()).collect();
     assert_eq!(rows.len() as u64, v["steps"].as_u64().unwrap());
     let t0: f64 = rows[0][0].parse().unwrap();
-    assert!((t0 - 0.0005).abs() < 1e-12);
+    assert!((t0 - 0.0004).abs() < 1e-12);
     let vy: f64 = rows[0][23].parse().unwrap();
     assert!(vy.is_finite(), "barbell_vy present with a barbell");
     // No stray temporary file is left behind.
@@ -114,8 +114,8 @@ fn overrides_equal_editing_the_scene() {
     let bw = scene_path("sj_bw.ron");
     let text = std::fs::read_to_string(&bw).unwrap();
     let edited = text
-        .replace("dt_s: 0.0005", "dt_s: 0.001")
-        .replace("(ramp_s: 0.078,", "(ramp_s: 0.090,");
+        .replace("dt_s: 0.0004", "dt_s: 0.001")
+        .replace("(ramp_s: 0.153,", "(ramp_s: 0.090,");
     assert_ne!(edited, text);
     let path = dir.join("edited.ron");
     std::fs::write(&path, edited).unwrap();
@@ -206,7 +206,7 @@ fn bad_scenes_fail_with_a_clear_error_and_no_panic() {
             vec![&unknown_at, "hold_time"],
         ),
         (
-            broken(&dir, "dt.ron", "dt_s: 0.0005", "dt_s: -0.001"),
+            broken(&dir, "dt.ron", "dt_s: 0.0004", "dt_s: -0.001"),
             vec!["dt.ron", "integration.dt_s", "> 0"],
         ),
         (
@@ -214,7 +214,7 @@ fn bad_scenes_fail_with_a_clear_error_and_no_panic() {
             vec!["nan.ron", "hold_s", "finite"],
         ),
         (
-            broken(&dir, "ramp.ron", "(ramp_s: 0.078,", "(ramp_s: 0.0,"),
+            broken(&dir, "ramp.ron", "(ramp_s: 0.153,", "(ramp_s: 0.0,"),
             vec!["activation.timing.hip.ramp_s"],
         ),
         (

@@ -85,3 +85,63 @@ fn shipped_conditions_match_the_spec_tables() {
     assert_eq!(p(&kg25), (1.73, 1.61, -0.48));
     assert_eq!(p(&kg50), (1.74, 1.51, -0.53));
 }
+
+/// The published timings (ms): rise time R after the hold and onset d, hip, knee, ankle
+/// (docs/model.md §7), for each shipped scene.
+const PUBLISHED: [(&str, [[f64; 2]; 3]); 4] = [
+    ("sj_bw.ron", [[78.0, 0.0], [140.0, 5.0], [120.0, 45.0]]),
+    (
+        "sj_bw_model_a.ron",
+        [[99.0, 0.0], [171.0, 8.0], [160.0, 14.0]],
+    ),
+    ("sj_25kg.ron", [[102.0, 0.0], [123.0, 5.0], [106.0, 42.0]]),
+    ("sj_50kg.ron", [[76.0, 0.0], [76.0, 10.0], [280.0, 52.0]]),
+];
+
+#[test]
+fn shipped_ramps_are_the_published_rise_times_plus_the_hold_and_inside_the_bounds() {
+    for (name, timings) in PUBLISHED {
+        let s = scene(name, &[]);
+        assert_eq!(s.hold_s, 0.075, "{name}");
+        for (r, [rise_ms, onset_ms]) in s.activation.timing.as_array().into_iter().zip(timings) {
+            let script = rise_ms * 1e-3 + 0.075;
+            assert!(
+                (r.ramp_s - script).abs() < 1e-9,
+                "{name}: {r:?} vs r = {script}"
+            );
+            assert!((r.onset_s - onset_ms * 1e-3).abs() < 1e-9, "{name}: {r:?}");
+            for (which, b) in [("search", s.search_bounds), ("optimize", s.optimize_bounds)] {
+                assert!(
+                    b.ramp_s[0] <= r.ramp_s && r.ramp_s <= b.ramp_s[1],
+                    "{name}: {which} bounds {b:?} miss {r:?}"
+                );
+                assert!(
+                    b.onset_s[0] <= r.onset_s && r.onset_s <= b.onset_s[1],
+                    "{name}: {which} bounds {b:?} miss {r:?}"
+                );
+            }
+        }
+        assert_eq!(s.search_bounds.ramp_s, [0.090, 0.360], "{name}");
+        assert_eq!(s.search_bounds.onset_s, [0.0, 0.060], "{name}");
+        assert_eq!(s.optimize_bounds.ramp_s, [0.090, 0.360], "{name}");
+        assert_eq!(s.optimize_bounds.onset_s, [0.0, 0.056], "{name}");
+    }
+}
+
+#[test]
+fn the_degree_reading_of_the_toe_differs_only_in_its_spring() {
+    let rad = scene("sj_bw.ron", &[]);
+    let deg = scene(
+        "sj_bw.ron",
+        &[squatjump::Override::Subject(common::scene_path(
+            "subject_athlete_toe_deg.ron",
+        ))],
+    );
+    assert_eq!(deg.subject.toe.stiffness_nm_per_rad, 57.30);
+    assert_eq!(deg.subject.toe.damping_nms_per_rad, 5.730);
+    let mut same = deg.subject.clone();
+    same.name = rad.subject.name.clone();
+    same.toe.stiffness_nm_per_rad = rad.subject.toe.stiffness_nm_per_rad;
+    same.toe.damping_nms_per_rad = rad.subject.toe.damping_nms_per_rad;
+    assert_eq!(same, rad.subject);
+}

@@ -19,7 +19,19 @@ const TERMS: [ScoreTerm; 5] = [
 /// Known timings (s): hip ramp, knee ramp and onset, ankle ramp and onset.
 const TRUTH: [f64; 5] = [0.110, 0.150, 0.010, 0.140, 0.030];
 
-/// SJbw whose measured toe-off is the simulated toe-off of the known timings.
+/// The toe-off terms and the push-off terms (peak GRF, its time, the propulsive time).
+const PUSH_OFF_TERMS: [ScoreTerm; 8] = [
+    ScoreTerm::HipAngle,
+    ScoreTerm::KneeAngle,
+    ScoreTerm::AnkleAngle,
+    ScoreTerm::HipVy,
+    ScoreTerm::ComVy,
+    ScoreTerm::PeakGrf,
+    ScoreTerm::PeakGrfTime,
+    ScoreTerm::PropulsiveTime,
+];
+
+/// SJbw whose measured toe-off and push-off are the simulated ones of the known timings.
 fn target_scene() -> (Scene, Vec<search::Variable>) {
     let sc = scene("sj_bw.ron", &[]);
     let goal = Goal::Match(TERMS.to_vec());
@@ -40,7 +52,12 @@ fn target_scene() -> (Scene, Vec<search::Variable>) {
     target.targets.ankle_angle_deg = Some(a.ankle.to_degrees());
     target.targets.hip_vy_m_s = s.hip_vy_toe_off_m_s;
     target.targets.com_vy_m_s = s.com_vy_toe_off_m_s;
+    target.targets.peak_grf_n = s.peak_grf_n;
+    target.targets.peak_grf_before_toe_off_s = s.time_of_peak_grf_before_toe_off_s;
+    target.targets.propulsive_s = s.propulsive_time_s;
     assert!(search::score(&target, &vars, &goal, &TRUTH) < 1e-9);
+    let all = Goal::Match(PUSH_OFF_TERMS.to_vec());
+    assert!(search::score(&target, &vars, &all, &TRUTH) < 1e-9);
     (target, vars)
 }
 
@@ -58,6 +75,23 @@ fn options(method: Method, budget: usize, threads: usize) -> SearchOptions {
 
 fn run(sc: &Scene, vars: &[search::Variable], o: &SearchOptions) -> SearchResult {
     search::search(sc, vars, &Goal::Match(TERMS.to_vec()), o, &|_, _| {}).unwrap()
+}
+
+fn run_push_off(sc: &Scene, vars: &[search::Variable], o: &SearchOptions) -> SearchResult {
+    let goal = Goal::Match(PUSH_OFF_TERMS.to_vec());
+    search::search(sc, vars, &goal, o, &|_, _| {}).unwrap()
+}
+
+fn profile_options(only: Option<Vec<usize>>, span: f64, threads: usize) -> search::ProfileOptions {
+    search::ProfileOptions {
+        tolerance: 0.5,
+        step: 2,
+        inner_budget: 60,
+        span: Some(span),
+        only,
+        seed: 5,
+        threads,
+    }
 }
 
 fn assert_recovered(name: &str, r: &SearchResult) {
@@ -91,20 +125,27 @@ const CMA: Method = Method::Cmaes {
 };
 
 #[test]
-fn each_method_matches_a_known_toe_off() {
+fn the_grid_recovers_the_timings_with_the_push_off_terms_and_cmaes_does_not() {
     let (target, vars) = target_scene();
-    // Grid: a window of +-2 ms on a 2 ms grid around a start 2 ms off the truth: it contains
-    // the truth, and finds it.
-    let off = [0.002, -0.002, 0.002, -0.002, 0.002];
+    let far = |r: &SearchResult| {
+        r.best_x
+            .iter()
+            .zip(TRUTH)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max)
+    };
+    // Grid: a 6 ms grid, +-6 ms around a start 2-3 ms off the truth (243 points). The truth
+    // is not on it; the push-off terms make the grid point nearest the truth the best.
+    let off = [0.003, -0.002, 0.002, -0.003, 0.002];
     let start: Vec<f64> = TRUTH.iter().zip(off).map(|(t, o)| t + o).collect();
     let near = search::apply(&target, &vars, &start);
-    let grid = run(
+    let grid = run_push_off(
         &near,
         &vars,
         &options(
             Method::Grid {
-                step: 2,
-                window: Some(2),
+                step: 6,
+                window: Some(6),
             },
             243,
             2,
@@ -112,22 +153,92 @@ fn each_method_matches_a_known_toe_off() {
     );
     assert_eq!(grid.evaluations, 243);
     assert_recovered("grid", &grid);
-    // CMA-ES from the published timings, simulated annealing from a random point: both
-    // match the toe-off (score under 0.5), each with its own timings (see below).
-    for (name, method, budget) in [("cmaes", CMA, 1500), ("sa", SA, 4000)] {
-        let r = run(&target, &vars, &options(method, budget, 2));
+    // A finding, not a defect of the method: CMA-ES from the published timings matches the
+    // toe-off and the push-off (score < 0.1) with timings more than 5 ms from the known ones,
+    // with the push-off terms as without them (README, "How well the timings are known").
+    let with = run_push_off(&target, &vars, &options(CMA.clone(), 1500, 2));
+    let without = run(&target, &vars, &options(CMA, 1500, 2));
+    println!(
+        "CMA-ES with the push-off terms {:?} (score {:.4}, {:.1} ms off); toe-off only {:?} \
+         (score {:.4}, {:.1} ms off)",
+        with.best_x,
+        with.best_score,
+        far(&with) * 1e3,
+        without.best_x,
+        without.best_score,
+        far(&without) * 1e3
+    );
+    assert!(with.best_score < 0.1 && without.best_score < 0.1);
+    assert!(far(&with) > 0.005 && far(&without) > 0.005);
+}
+
+#[test]
+fn toe_off_kinematics_alone_leave_a_ramp_undetermined_by_the_profile() {
+    // The profile of the hip and ankle ramps around the known timings, toe-off terms only,
+    // walked at most 14 ms each way: the re-optimised score stays within +0.5 of the best
+    // over more than 10 ms of at least one ramp.
+    let (target, vars) = target_scene();
+    let goal = Goal::Match(TERMS.to_vec());
+    let p = search::profile(
+        &target,
+        &vars,
+        &goal,
+        &TRUTH,
+        0.0,
+        &profile_options(Some(vec![0, 3]), 0.014, 2),
+        &|_, _| {},
+    )
+    .unwrap();
+    let widths: Vec<f64> = p
+        .intervals
+        .iter()
+        .map(|i| i.profile[1] - i.profile[0])
+        .collect();
+    println!("{:#?}", p.intervals);
+    assert!(
+        widths.iter().any(|w| *w > 0.010),
+        "profile widths {widths:?} s"
+    );
+    for i in &p.intervals {
         assert!(
-            r.evaluations <= budget + 24,
-            "{name}: {} evaluations",
-            r.evaluations
-        );
-        assert!(
-            r.best_score < 0.5,
-            "{name}: score {} after {} evaluations",
-            r.best_score,
-            r.evaluations
+            i.profile[0] <= i.fixed[0] && i.fixed[1] <= i.profile[1],
+            "{i:?}"
         );
     }
+}
+
+#[test]
+fn with_the_push_off_terms_every_interval_holds_the_truth_and_is_reproducible() {
+    let (target, vars) = target_scene();
+    let goal = Goal::Match(PUSH_OFF_TERMS.to_vec());
+    // From a best 1 ms off the truth (as a search ends), walked at most 8 ms each way.
+    let best: Vec<f64> = TRUTH.iter().map(|t| t + 0.001).collect();
+    let best_score = search::score(&target, &vars, &goal, &best);
+    let go = |threads| {
+        search::profile(
+            &target,
+            &vars,
+            &goal,
+            &best,
+            best_score,
+            &profile_options(None, 0.008, threads),
+            &|_, _| {},
+        )
+        .unwrap()
+    };
+    let two = go(2);
+    println!("score {best_score}: {:#?}", two.intervals);
+    for (i, t) in two.intervals.iter().zip(TRUTH) {
+        assert!(
+            i.profile[0] <= t + 1e-12 && t <= i.profile[1] + 1e-12,
+            "{} = {t} outside {:?}",
+            i.name,
+            i.profile
+        );
+    }
+    let one = go(1);
+    assert_eq!(one.intervals, two.intervals);
+    assert_eq!(one.evaluations, two.evaluations);
 }
 
 #[test]
