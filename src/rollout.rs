@@ -259,6 +259,24 @@ impl<'m> Rollout<'m> {
         self.toe_off
     }
 
+    /// The latest row of the record: the state at the end of the last step, with the
+    /// torques, activations and ground reaction that acted during it (`None` before the
+    /// first step).
+    pub fn latest(&self) -> Option<&Sample> {
+        self.record.last()
+    }
+
+    /// The toe-off row (docs/model.md §8.3), once toe-off is detected and confirmed: its
+    /// time, s, and its COM velocity, m/s, give the jump height v² / (2 g).
+    pub fn toe_off(&self) -> Option<&Sample> {
+        self.toe_off.map(|i| &self.record[i])
+    }
+
+    /// How the rollout ended, or `None` while it still runs.
+    pub fn outcome(&self) -> Option<Outcome> {
+        self.outcome
+    }
+
     /// Angular momentum of the model (body and barbell) about its centre of mass, kg m^2/s,
     /// and the velocity of that centre of mass, m/s (sums in f64).
     pub fn momentum_about_com(&self) -> (f64, DVec2) {
