@@ -517,11 +517,26 @@ fn run() -> anyhow::Result<()> {
     Ok(())
 }
 
+/// The error and its causes on one line, each cause once: a cause whose text the message
+/// already shows (the library's errors print their operating-system reason themselves) is
+/// not repeated.
+fn error_line(e: &anyhow::Error) -> String {
+    let mut line = e.to_string();
+    for cause in e.chain().skip(1) {
+        let text = cause.to_string();
+        if !line.contains(&text) {
+            line.push_str(": ");
+            line.push_str(&text);
+        }
+    }
+    line
+}
+
 fn main() -> ExitCode {
     match run() {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            eprintln!("error: {}", error_line(&e));
             ExitCode::FAILURE
         }
     }

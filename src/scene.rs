@@ -506,6 +506,20 @@ pub enum Override {
     Set(String),
 }
 
+impl std::fmt::Display for Override {
+    /// The override as written on the command line, e.g. `--set integration.dt_s=0.001`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Override::Dt(dt) => write!(f, "--dt {dt}"),
+            Override::Model(TorqueModel::A) => write!(f, "--model a"),
+            Override::Model(TorqueModel::B) => write!(f, "--model b"),
+            Override::Load(kg) => write!(f, "--load {kg}"),
+            Override::Contact(name) => write!(f, "--contact {name}"),
+            Override::Set(expr) => write!(f, "--set {expr}"),
+        }
+    }
+}
+
 /// Default position of a barbell on the upper-body axis when `--load` adds one to a scene
 /// that has none (SPEC 4).
 pub const DEFAULT_BARBELL_DISTANCE_M: f64 = 0.60;
@@ -522,8 +536,17 @@ fn parse<T: serde::de::DeserializeOwned>(path: &Path, text: &str) -> Result<T> {
         path: path.to_path_buf(),
         line: e.span.start.line,
         col: e.span.start.col,
-        message: e.code.to_string(),
+        message: plain_ron_message(&e.code.to_string()),
     })
+}
+
+/// RON's message in the words of the file format: no internal type names.
+fn plain_ron_message(message: &str) -> String {
+    message
+        .replace("Unexpected missing field named", "missing field")
+        .replace("Unexpected field named", "unknown field")
+        .replace("Unexpected variant named", "unknown variant")
+        .replace("in `SceneOf`", "in the scene")
 }
 
 /// Parses a scene from RON text; `path` names it in errors and anchors a subject file.
@@ -533,7 +556,11 @@ pub fn parse_scene(path: &Path, text: &str, overrides: &[Override]) -> Result<Sc
         SubjectSource::Inline(s) => (*s, path.to_path_buf()),
         SubjectSource::File(rel) => {
             let p = path.parent().unwrap_or(Path::new(".")).join(rel);
-            let text = read(&p)?;
+            let text = std::fs::read_to_string(&p).map_err(|e| Error::Invalid {
+                path: path.to_path_buf(),
+                field: "subject".into(),
+                message: format!("cannot read the subject file `{}`: {e}", p.display()),
+            })?;
             let s: Subject = parse(&p, &text)?;
             (s, p)
         }
@@ -574,16 +601,17 @@ pub fn parse_scene(path: &Path, text: &str, overrides: &[Override]) -> Result<Sc
         field,
         message,
     })?;
-    if overrides.is_empty() {
-        return Ok(scene);
-    }
+    // Validate after each override, so that an impossible value names the override that set it.
     for o in overrides {
         apply_override(&mut scene, o)?;
+        validate_subject(&scene.subject)
+            .map_err(|(field, message)| (format!("subject.{field}"), message))
+            .and_then(|()| validate(&scene))
+            .map_err(|(field, message)| Error::Override {
+                what: o.to_string(),
+                message: format!("{field}: {message}"),
+            })?;
     }
-    validate(&scene).map_err(|(field, message)| Error::Override {
-        what: format!("{} (after overrides)", path.display()),
-        message: format!("{field}: {message}"),
-    })?;
     Ok(scene)
 }
 
@@ -749,7 +777,11 @@ fn ron_value_to_json(text: &str) -> std::result::Result<serde_json::Value, Strin
     let bare_word = text.chars().next().is_some_and(|c| c.is_ascii_lowercase())
         && text.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
     if bare_word && text != "true" && text != "false" {
-        return Err("not a RON value (a string needs double quotes, a number digits)".into());
+        return Err(
+            "not a RON value (a number needs digits, a string double quotes, an enum \
+                    variant its capitalised name, e.g. `Release`)"
+                .into(),
+        );
     }
     if is_ident(text) && text != "None" {
         return Ok(serde_json::Value::String(text.to_string()));

@@ -115,7 +115,7 @@ fn overrides_equal_editing_the_scene() {
     let text = std::fs::read_to_string(&bw).unwrap();
     let edited = text
         .replace("dt_s: 0.0005", "dt_s: 0.001")
-        .replace("(ramp_s: 0.078,", "(ramp_s: 0.090,");
+        .replace("(ramp_s: 0.153,", "(ramp_s: 0.090,");
     assert_ne!(edited, text);
     let path = dir.join("edited.ron");
     std::fs::write(&path, edited).unwrap();
@@ -214,7 +214,7 @@ fn bad_scenes_fail_with_a_clear_error_and_no_panic() {
             vec!["nan.ron", "hold_s", "finite"],
         ),
         (
-            broken(&dir, "ramp.ron", "(ramp_s: 0.078,", "(ramp_s: 0.0,"),
+            broken(&dir, "ramp.ron", "(ramp_s: 0.153,", "(ramp_s: 0.0,"),
             vec!["activation.timing.hip.ramp_s"],
         ),
         (
@@ -288,6 +288,176 @@ fn bad_overrides_fail_with_a_clear_error() {
     fails_with(&["run", bw, "--contact", "jelly"], &["jelly", "rigid"]);
     fails_with(&["run", bw, "--load=-5"], &["--load"]);
     fails_with(&["run", bw, "--dt", "NaN"], &["integration.dt_s", "finite"]);
+}
+
+/// The whole of stderr of a failing command.
+fn error_of(args: &[&str]) -> String {
+    let o = squatjump(args);
+    assert!(!o.status.success(), "{args:?} should fail");
+    assert!(stdout(&o).is_empty(), "nothing printed on stdout on error");
+    stderr(&o)
+}
+
+#[test]
+fn the_common_errors_read_exactly_so() {
+    let dir = scratch("messages");
+    std::fs::copy(
+        scene_path("subject_athlete.ron"),
+        dir.join("subject_athlete.ron"),
+    )
+    .unwrap();
+    let bw = scene_path("sj_bw.ron");
+    let bw = bw.to_str().unwrap();
+    let not_found = std::io::Error::from_raw_os_error(2).to_string();
+
+    // A missing file: named once, with the operating system's reason once.
+    let missing = dir.join("missing.ron");
+    let missing = missing.to_str().unwrap();
+    assert_eq!(
+        error_of(&["run", missing]),
+        format!("error: {missing}: {not_found}\n")
+    );
+    // A missing subject file: the scene that names it, and the file as resolved.
+    let nobody = broken(
+        &dir,
+        "nosubject.ron",
+        "File(\"subject_athlete.ron\")",
+        "File(\"nobody.ron\")",
+    );
+    assert_eq!(
+        error_of(&["run", &nobody]),
+        format!(
+            "error: {nobody}: subject: cannot read the subject file `{}`: {not_found}\n",
+            dir.join("nobody.ron").display()
+        )
+    );
+    // Malformed RON: file, line and column of the fault.
+    let text = std::fs::read_to_string(scene_path("sj_bw.ron")).unwrap();
+    let (line, col) = text
+        .lines()
+        .enumerate()
+        .find_map(|(i, l)| l.find("hold_s: 0.075,").map(|c| (i + 1, c + 1)))
+        .unwrap();
+    let syntax = broken(&dir, "syntax.ron", "hold_s: 0.075,", "hold_s: 0.075,,");
+    let second_comma = col + "hold_s: 0.075,".len();
+    assert_eq!(
+        error_of(&["run", &syntax]),
+        format!("error: {syntax}:{line}:{second_comma}: Expected identifier\n")
+    );
+    // An unknown field, in the words of the file (no internal type names).
+    let unknown = broken(
+        &dir,
+        "unknown.ron",
+        "hold_s: 0.075,",
+        "hold_s: 0.075, hold_time: 1.0,",
+    );
+    let e = error_of(&["run", &unknown]);
+    let at = col + "hold_s: 0.075, ".len();
+    assert!(
+        e.starts_with(&format!(
+            "error: {unknown}:{line}:{at}: unknown field `hold_time` in the scene, expected one of \
+             `name`, `subject`,"
+        )),
+        "{e}"
+    );
+    // An impossible value in the file: file, field, what is wrong.
+    let dt = broken(&dir, "dt.ron", "dt_s: 0.0005", "dt_s: -0.001");
+    assert_eq!(
+        error_of(&["run", &dt]),
+        format!("error: {dt}: integration.dt_s: must be > 0, got -0.001\n")
+    );
+    // Overrides: the override itself is named.
+    for (args, message) in [
+        (
+            vec!["--set", "subject.thighs.mass_kg=-1"],
+            "override `--set subject.thighs.mass_kg=-1`: subject.thighs.mass_kg: must be > 0, \
+             got -1",
+        ),
+        (
+            vec!["--dt", "0"],
+            "override `--dt 0`: integration.dt_s: must be > 0, got 0",
+        ),
+        (
+            vec!["--set", "hold_s=-1"],
+            "override `--set hold_s=-1`: hold_s: must lie in [0, 10], got -1",
+        ),
+        (
+            vec!["--set", "integration.dtt=0.001"],
+            "override `--set integration.dtt=0.001`: no field `dtt` in `integration`",
+        ),
+        (
+            vec!["--set", "integration.dt_s"],
+            "override `--set integration.dt_s`: expected PATH=VALUE",
+        ),
+        (
+            vec!["--set", "activation.clock=release"],
+            "override `--set activation.clock=release`: value `release`: not a RON value (a \
+             number needs digits, a string double quotes, an enum variant its capitalised name, \
+             e.g. `Release`)",
+        ),
+        (
+            vec!["--set", "torque_model=C"],
+            "override `--set torque_model=C`: unknown variant `C`, expected `A` or `B`",
+        ),
+        (
+            vec!["--contact", "jelly"],
+            "override `--contact jelly`: no contact setting of that name; this scene has: \
+             compliant-plate, rapier-default, rigid, soft",
+        ),
+    ] {
+        let mut all = vec!["run", bw];
+        all.extend(args);
+        assert_eq!(error_of(&all), format!("error: {message}\n"), "{all:?}");
+    }
+    // Of several overrides, the first that makes the scene impossible is named.
+    assert_eq!(
+        error_of(&[
+            "run",
+            bw,
+            "--set",
+            "integration.end_s=0.5",
+            "--set",
+            "integration.dt_s=0.02",
+            "--set",
+            "hold_s=-1",
+        ]),
+        "error: override `--set integration.dt_s=0.02`: integration.dt_s: must be at most \
+         0.01 s, got 0.02\n"
+    );
+}
+
+#[test]
+fn stepping_from_code_gives_the_toe_off_and_jump_height_of_run() {
+    // The quick start of src/lib.rs, against the binary.
+    use squatjump::rollout::Rollout;
+    let bw = scene_path("sj_bw.ron");
+    let v = json(&["run", bw.to_str().unwrap(), "--json"]);
+    let scene = squatjump::load_scene(&bw, &[]).unwrap();
+    let model = squatjump::Model::build(&scene);
+    let mut rollout = Rollout::new(&model, squatjump::RolloutOptions::default());
+    let mut toe_off = None;
+    loop {
+        let running = rollout.step();
+        if toe_off.is_none() {
+            toe_off = rollout.toe_off().copied();
+        }
+        if !running {
+            break;
+        }
+    }
+    let toe_off = toe_off.expect("SJbw jumps");
+    let h = toe_off.com_v[1].powi(2) / (2.0 * scene.gravity_m_s2);
+    assert_eq!(v["toe_off_time_s"].as_f64(), Some(toe_off.t));
+    assert_eq!(v["jump_height_m"].as_f64(), Some(h));
+    assert_eq!(v["steps"].as_u64(), Some(rollout.steps as u64));
+    // Independently: toe-off is the first row after the hold under the 10 N threshold.
+    let first = rollout
+        .record
+        .iter()
+        .zip(&rollout.record[1..])
+        .find(|(before, s)| before.t >= scene.hold_s - 1e-12 && s.grf_y < 10.0)
+        .map(|(_, s)| s.t);
+    assert_eq!(first, Some(toe_off.t));
 }
 
 #[test]
