@@ -596,6 +596,7 @@ impl std::fmt::Display for Override {
     /// The override as written on the command line, e.g. `--set integration.dt_s=0.001`.
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
+            Override::Subject(path) => write!(f, "--subject {}", path.display()),
             Override::Dt(dt) => write!(f, "--dt {dt}"),
             Override::Model(TorqueModel::A) => write!(f, "--model a"),
             Override::Model(TorqueModel::B) => write!(f, "--model b"),
