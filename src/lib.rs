@@ -11,11 +11,13 @@ pub mod analysis;
 pub mod bench;
 pub mod engine;
 pub mod error;
+pub mod fit;
 pub mod model;
 pub mod output;
 pub mod rollout;
 pub mod scene;
 pub mod search;
+pub mod subject_builder;
 
 pub use error::{Error, Result};
 pub use model::Model;

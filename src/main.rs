@@ -10,6 +10,8 @@ use squatjump::scene::TorqueModel;
 use squatjump::search::{self, Goal, Method, ScoreTerm, SearchOptions};
 use squatjump::{analysis, bench, output, Model, Override, RolloutOptions, StopAt};
 
+mod cli_fit;
+
 #[derive(Parser)]
 #[command(
     name = "squatjump",
@@ -44,6 +46,9 @@ struct SceneArgs {
     /// Contact setting, by name (a key of the scene's `contact_settings`).
     #[arg(long)]
     contact: Option<String>,
+    /// A subject file replacing the scene's subject (e.g. one built by `squatjump subject`).
+    #[arg(long, value_name = "FILE")]
+    subject: Option<PathBuf>,
     /// Any scene value: a dotted path and a RON value, e.g. `integration.end_s=1.2`.
     /// Repeatable; applied after the other overrides, in order.
     #[arg(long = "set", value_name = "PATH=VALUE")]
@@ -53,6 +58,9 @@ struct SceneArgs {
 impl SceneArgs {
     fn overrides(&self) -> Vec<Override> {
         let mut o = Vec::new();
+        if let Some(p) = &self.subject {
+            o.push(Override::Subject(p.clone()));
+        }
         if let Some(dt) = self.dt {
             o.push(Override::Dt(dt));
         }
@@ -210,6 +218,12 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Fit a torque generator to dynamometer points (docs/model.md §14): a CSV with a header
+    /// row and the columns angle_rad, velocity_rad_s, torque_nm (one leg). Model B by
+    /// simulated annealing and CMA-ES on the weighted cost, Model A by bounded least squares.
+    FitTorque(Box<cli_fit::FitArgs>),
+    /// Build a subject file from body mass and segment lengths (docs/model.md §15).
+    Subject(Box<cli_fit::SubjectArgs>),
     /// Run one squat jump and print its summary.
     Run {
         #[command(flatten)]
@@ -495,6 +509,8 @@ fn run() -> anyhow::Result<()> {
             let sc = squatjump::load_scene(&search.scene.scene, &search.scene.overrides())?;
             run_search(&sc, Goal::Optimize, &search, initial_activation)?;
         }
+        Command::FitTorque(args) => cli_fit::fit_torque(&args)?,
+        Command::Subject(args) => cli_fit::subject(&args)?,
         Command::Run { scene, json, csv } => {
             let sc = squatjump::load_scene(&scene.scene, &scene.overrides())?;
             let measured = squatjump::scene::load_measured_grf(&sc)?;

@@ -504,6 +504,8 @@ pub enum Override {
     Contact(String),
     /// `--set PATH=VALUE`: a dotted path into the scene and a RON value.
     Set(String),
+    /// `--subject FILE`: a subject file replacing the scene's subject.
+    Subject(PathBuf),
 }
 
 /// Default position of a barbell on the upper-body axis when `--load` adds one to a scene
@@ -585,6 +587,18 @@ pub fn parse_scene(path: &Path, text: &str, overrides: &[Override]) -> Result<Sc
         message: format!("{field}: {message}"),
     })?;
     Ok(scene)
+}
+
+/// Reads and validates a subject file (errors name the file and the field).
+pub fn load_subject(path: &Path) -> Result<Subject> {
+    let text = read(path)?;
+    let s: Subject = parse(path, &text)?;
+    validate_subject(&s).map_err(|(field, message)| Error::Invalid {
+        path: path.to_path_buf(),
+        field,
+        message,
+    })?;
+    Ok(s)
 }
 
 /// Reads, merges, overrides and validates a scene file.
@@ -688,6 +702,7 @@ fn apply_override(scene: &mut Scene, o: &Override) -> Result<()> {
             scene.contact = name.clone();
         }
         Override::Set(expr) => set_path(scene, expr)?,
+        Override::Subject(path) => scene.subject = load_subject(path)?,
     }
     Ok(())
 }
