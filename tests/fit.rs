@@ -203,3 +203,266 @@ fn model_a_recovers_a_known_hip_surface() {
         m.stats.rms_nm
     );
 }
+
+fn squatjump(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_squatjump"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("run squatjump")
+}
+
+/// Runs `fit-torque` on a CSV text and returns (success, stderr).
+fn fit_csv(dir: &Path, name: &str, text: &str, extra: &[&str]) -> (bool, String, String) {
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    let mut args = vec!["fit-torque", path.to_str().unwrap(), "--joint", "knee"];
+    args.extend_from_slice(extra);
+    let o = squatjump(&args);
+    (
+        o.status.success(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+        path.display().to_string(),
+    )
+}
+
+#[test]
+fn bad_csvs_give_the_file_the_line_and_what_is_wrong() {
+    let d = common::scratch("fit_bad_csv");
+    let header = "angle_rad,velocity_rad_s,torque_nm\n";
+    let cases: Vec<(&str, String, &[&str], Box<dyn Fn(&str) -> String>)> = vec![
+        (
+            "missing.csv",
+            "angle_rad,torque_nm\n2.0,100\n".to_string(),
+            &["--model", "b"],
+            Box::new(|p: &str| {
+                format!(
+                    "error: {p}:1:1: no column `velocity_rad_s` in the header (the columns must \
+                     be angle_rad, velocity_rad_s, torque_nm)\n"
+                )
+            }),
+        ),
+        (
+            "word.csv",
+            format!("{header}2.0,0,100\n2.1,1.0,abc\n"),
+            &["--model", "b"],
+            Box::new(|p: &str| format!("error: {p}:3:1: `torque_nm` is not a number: `abc`\n")),
+        ),
+        (
+            "inf.csv",
+            format!("{header}2.0,0,100\n\n2.1,inf,90\n"),
+            &["--model", "a"],
+            Box::new(|p: &str| format!("error: {p}:4:1: `velocity_rad_s` is not finite: `inf`\n")),
+        ),
+        (
+            "few.csv",
+            format!("{header}2.0,0,100\n2.1,1,90\n2.2,2,80\n2.0,-1,120\n2.0,3,70\n"),
+            &["--model", "b"],
+            Box::new(|p: &str| {
+                format!(
+                    "error: {p}: points: 5 points, but Model B needs more points than its 8 \
+                     fitted parameters\n"
+                )
+            }),
+        ),
+        (
+            "few_a.csv",
+            format!("{header}2.0,0,100\n2.1,1,90\n2.2,2,80\n2.0,-1,120\n2.0,-2,130\n2.0,-3,140\n"),
+            &["--model", "a"],
+            Box::new(|p: &str| {
+                format!(
+                    "error: {p}: points: 3 concentric and isometric points, but Model A needs \
+                     more points than its 5 fitted parameters\n"
+                )
+            }),
+        ),
+    ];
+    for (name, text, extra, expect) in cases {
+        let (ok, err, path) = fit_csv(&d, name, &text, extra);
+        assert!(!ok, "{name} should fail");
+        assert_eq!(err, expect(&path), "{name}");
+    }
+    let gone = d.join("absent.csv");
+    let o = squatjump(&[
+        "fit-torque",
+        gone.to_str().unwrap(),
+        "--joint",
+        "hip",
+        "--model",
+        "b",
+    ]);
+    assert!(!o.status.success());
+    assert_eq!(
+        String::from_utf8_lossy(&o.stderr),
+        format!(
+            "error: {}: No such file or directory (os error 2)\n",
+            gone.display()
+        )
+    );
+}
+
+#[test]
+fn fit_json_and_write_subject_put_the_fit_into_a_copy_of_the_subject() {
+    let d = common::scratch("fit_write_subject");
+    let out = d.join("fitted.ron");
+    let o = squatjump(&[
+        "fit-torque",
+        "assets/dynamometer_ankle_max.csv",
+        "--joint",
+        "ankle",
+        "--model",
+        "b",
+        "--fix",
+        "k2=0.58,theta_opt=-0.17",
+        "--budget",
+        "6000",
+        "--strength",
+        "3.2",
+        "--json",
+        "--write-subject",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    for key in [
+        "parameters",
+        "r2",
+        "rms_nm",
+        "weighted_rms_nm",
+        "fraction_above",
+        "method",
+        "seed",
+        "methods",
+        "measured_optimum",
+        "fitted_optimum",
+    ] {
+        assert!(v.get(key).is_some(), "no `{key}`");
+    }
+    assert_eq!(v["methods"].as_array().unwrap().len(), 2);
+    assert_eq!(v["seed"], 1);
+    assert_eq!(v["points"], 9);
+    assert_eq!(v["fitted_parameters"], 6);
+    assert_eq!(v["measured_optimum"]["torque_nm"], 84.3);
+    let fitted = squatjump::scene::load_subject(&out).unwrap();
+    let shipped =
+        squatjump::scene::load_subject(&common::scene_path("subject_athlete.ron")).unwrap();
+    let p = &v["parameters"];
+    let b = fitted.generators.model_b.ankle;
+    for (name, got) in [
+        ("t0", b.t0),
+        ("a_min", b.a_min),
+        ("omega_max", b.omega_max),
+        ("k2", b.k2),
+    ] {
+        assert!((p[name].as_f64().unwrap() - got).abs() < 1e-4, "{name}");
+    }
+    assert_eq!(b.k2, 0.58);
+    assert_eq!(fitted.generators.strength.ankle, 3.2);
+    // Everything else is the shipped subject's, comments included.
+    assert_eq!(
+        fitted.generators.model_b.hip,
+        shipped.generators.model_b.hip
+    );
+    assert_eq!(fitted.generators.model_a, shipped.generators.model_a);
+    assert_eq!(fitted.thighs, shipped.thighs);
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert!(text.contains("// Shoe outline (unpublished"));
+}
+
+#[test]
+fn subject_builder_gives_the_athletes_segments_and_a_built_subject_jumps() {
+    let d = common::scratch("subject_builder");
+    let athlete = d.join("athlete.ron");
+    let lengths = "upper_body=0.86,thigh=0.39,shank=0.42,foot=0.25";
+    let o = squatjump(&[
+        "subject",
+        "--body-weight",
+        "606.13",
+        "--lengths",
+        lengths,
+        "--shoe-mass",
+        "0.7",
+        "--com-rule",
+        "source",
+        "--out",
+        athlete.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let built = squatjump::scene::load_subject(&athlete).unwrap();
+    let shipped =
+        squatjump::scene::load_subject(&common::scene_path("subject_athlete.ron")).unwrap();
+    // docs/model.md §2: 42.62, 12.67 and 5.08 kg; the feet 2.07 kg + 5 x 0.05 kg.
+    for (got, want) in [
+        (built.upper_body.mass_kg, 42.62),
+        (built.thighs.mass_kg, 12.67),
+        (built.shanks.mass_kg, 5.08),
+        (built.foot.mass_kg, 2.07),
+    ] {
+        assert!((got - want).abs() < 0.01, "{got} vs {want}");
+    }
+    assert!((built.toe.link_mass_kg - 0.05).abs() < 0.001);
+    for (b, s) in [
+        (&built.upper_body, &shipped.upper_body),
+        (&built.thighs, &shipped.thighs),
+        (&built.shanks, &shipped.shanks),
+    ] {
+        assert!((b.inertia_kg_m2 - s.inertia_kg_m2).abs() < 1e-3, "{b:?}");
+        assert!(
+            (b.com_from_lower_joint_m - s.com_from_lower_joint_m).abs() < 1e-6,
+            "{b:?}"
+        );
+        assert_eq!(b.length_m, s.length_m);
+    }
+    assert_eq!(built.foot.outline, shipped.foot.outline);
+    assert_eq!(built.foot.ankle, shipped.foot.ankle);
+    assert_eq!(built.generators, shipped.generators);
+
+    // A new, heavier and taller subject (Chandler's COMs) with the shipped generators.
+    let new = d.join("new.ron");
+    let o = squatjump(&[
+        "subject",
+        "--body-mass",
+        "75",
+        "--lengths",
+        "upper_body=0.92,thigh=0.43,shank=0.45,foot=0.27",
+        "--shoe-mass",
+        "0.8",
+        "--out",
+        new.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s = squatjump::scene::load_subject(&new).unwrap();
+    // Chandler: thigh COM 39.8 % of its length from the hip.
+    assert!((s.thighs.com_from_lower_joint_m - 0.602 * 0.43).abs() < 1e-5);
+    let total = s.upper_body.mass_kg
+        + s.thighs.mass_kg
+        + s.shanks.mass_kg
+        + s.foot.mass_kg
+        + 5.0 * s.toe.link_mass_kg;
+    // The regressions' segments add up to the body mass within 2 %, plus the shoes.
+    assert!((total - 0.8 - 75.0).abs() < 0.02 * 75.0, "{total}");
+    for subject in [&athlete, &new] {
+        let o = squatjump(&[
+            "run",
+            "scenes/sj_bw.ron",
+            "--subject",
+            subject.to_str().unwrap(),
+            "--json",
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        println!(
+            "{}: {} {}",
+            subject.display(),
+            v["outcome"],
+            v["jump_height_m"]
+        );
+        assert_eq!(v["outcome"], "jumped");
+        assert!(v["jump_height_m"].as_f64().unwrap() > 0.05);
+        assert!(
+            (v["total_mass_kg"].as_f64().unwrap() - if subject == &new { total } else { 62.70 })
+                .abs()
+                < 0.02
+        );
+    }
+}

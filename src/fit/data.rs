@@ -51,13 +51,23 @@ pub fn parse_points(path: &Path, text: &str) -> Result<Vec<Point>> {
                 )
             })?;
     }
+    // The line of a record from its byte offset, past any blank lines before it (the csv
+    // crate's own line count does not count blank lines).
+    let line_of = |byte: u64| {
+        let b = text.as_bytes();
+        let mut end = (byte as usize).min(b.len());
+        while end < b.len() && (b[end] == b'\n' || b[end] == b'\r') {
+            end += 1;
+        }
+        1 + b[..end].iter().filter(|&&c| c == b'\n').count()
+    };
     let mut points = Vec::new();
     for record in reader.records() {
         let record = record.map_err(|e| {
-            let line = e.position().map_or(0, |p| p.line() as usize);
+            let line = e.position().map_or(0, |p| line_of(p.byte()));
             bad(line, e.to_string())
         })?;
-        let line = record.position().map_or(0, |p| p.line() as usize);
+        let line = record.position().map_or(0, |p| line_of(p.byte()));
         if record.iter().all(|c| c.trim().is_empty()) {
             continue;
         }
