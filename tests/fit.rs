@@ -230,57 +230,49 @@ fn fit_csv(dir: &Path, name: &str, text: &str, extra: &[&str]) -> (bool, String,
 fn bad_csvs_give_the_file_the_line_and_what_is_wrong() {
     let d = common::scratch("fit_bad_csv");
     let header = "angle_rad,velocity_rad_s,torque_nm\n";
-    let cases: Vec<(&str, String, &[&str], Box<dyn Fn(&str) -> String>)> = vec![
+    // Expected stderr, with PATH for the file's path.
+    let cases: Vec<(&str, String, &[&str], String)> = vec![
         (
             "missing.csv",
             "angle_rad,torque_nm\n2.0,100\n".to_string(),
             &["--model", "b"],
-            Box::new(|p: &str| {
-                format!(
-                    "error: {p}:1:1: no column `velocity_rad_s` in the header (the columns must \
-                     be angle_rad, velocity_rad_s, torque_nm)\n"
-                )
-            }),
+            "error: PATH:1:1: no column `velocity_rad_s` in the header (the columns must be \
+             angle_rad, velocity_rad_s, torque_nm)\n"
+                .to_string(),
         ),
         (
             "word.csv",
             format!("{header}2.0,0,100\n2.1,1.0,abc\n"),
             &["--model", "b"],
-            Box::new(|p: &str| format!("error: {p}:3:1: `torque_nm` is not a number: `abc`\n")),
+            "error: PATH:3:1: `torque_nm` is not a number: `abc`\n".to_string(),
         ),
         (
             "inf.csv",
             format!("{header}2.0,0,100\n\n2.1,inf,90\n"),
             &["--model", "a"],
-            Box::new(|p: &str| format!("error: {p}:4:1: `velocity_rad_s` is not finite: `inf`\n")),
+            "error: PATH:4:1: `velocity_rad_s` is not finite: `inf`\n".to_string(),
         ),
         (
             "few.csv",
             format!("{header}2.0,0,100\n2.1,1,90\n2.2,2,80\n2.0,-1,120\n2.0,3,70\n"),
             &["--model", "b"],
-            Box::new(|p: &str| {
-                format!(
-                    "error: {p}: points: 5 points, but Model B needs more points than its 8 \
-                     fitted parameters\n"
-                )
-            }),
+            "error: PATH: points: 5 points, but Model B needs more points than its 8 fitted \
+             parameters\n"
+                .to_string(),
         ),
         (
             "few_a.csv",
             format!("{header}2.0,0,100\n2.1,1,90\n2.2,2,80\n2.0,-1,120\n2.0,-2,130\n2.0,-3,140\n"),
             &["--model", "a"],
-            Box::new(|p: &str| {
-                format!(
-                    "error: {p}: points: 3 concentric and isometric points, but Model A needs \
-                     more points than its 5 fitted parameters\n"
-                )
-            }),
+            "error: PATH: points: 3 concentric and isometric points, but Model A needs more \
+             points than its 5 fitted parameters\n"
+                .to_string(),
         ),
     ];
     for (name, text, extra, expect) in cases {
         let (ok, err, path) = fit_csv(&d, name, &text, extra);
         assert!(!ok, "{name} should fail");
-        assert_eq!(err, expect(&path), "{name}");
+        assert_eq!(err, expect.replace("PATH", &path), "{name}");
     }
     let gone = d.join("absent.csv");
     let o = squatjump(&[
