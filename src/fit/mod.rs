@@ -74,7 +74,8 @@ impl FitOptions {
 /// One method's result.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MethodResult {
-    /// `simulated-annealing`, `cmaes` or `levenberg-marquardt`.
+    /// `simulated-annealing`, `cmaes`, `levenberg-marquardt`, or `evaluate` when every
+    /// parameter is fixed.
     pub method: &'static str,
     /// The full parameter vector (order [`params::MODEL_A_NAMES`] / [`params::MODEL_B_NAMES`]).
     pub x: Vec<f64>,
@@ -238,6 +239,8 @@ pub fn fit(path: &Path, points: &[Point], options: &FitOptions) -> Result<FitRep
         });
     };
     match options.model {
+        // Every parameter fixed: only evaluate that surface (e.g. a published one).
+        _ if f == 0 => finish("evaluate", Vec::new(), cost(&[]), 1),
         FitModel::B => {
             let sa = anneal::AnnealOptions {
                 budget: options.budget,
