@@ -458,3 +458,44 @@ fn subject_builder_gives_the_athletes_segments_and_a_built_subject_jumps() {
         );
     }
 }
+
+#[test]
+fn crank_correction_maps_the_angles_before_the_fit() {
+    let d = common::scratch("fit_crank");
+    let mut text = String::from("angle_rad,velocity_rad_s,torque_nm\n");
+    for (k, deg) in [80.0f64, 90.0, 100.0, 110.0].iter().enumerate() {
+        // The isometric peak at a crank angle of 100 deg.
+        let t = [200.0, 215.0, 226.0, 210.0][k];
+        text += &format!("{},0,{t}\n", deg.to_radians());
+        for w in [-2.0, 1.0, 3.0] {
+            text += &format!("{},{w},{}\n", deg.to_radians(), t * (1.0 - 0.1 * w));
+        }
+    }
+    let path = d.join("crank.csv");
+    std::fs::write(&path, text).unwrap();
+    let run = |extra: &[&str]| -> serde_json::Value {
+        let mut args = vec![
+            "fit-torque",
+            path.to_str().unwrap(),
+            "--joint",
+            "knee",
+            "--model",
+            "b",
+            "--budget",
+            "500",
+            "--json",
+        ];
+        args.extend_from_slice(extra);
+        let o = squatjump(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        serde_json::from_slice(&o.stdout).unwrap()
+    };
+    // Knee polynomial at 100 deg: -71 + 279.96 - 89.267 = 119.693 deg.
+    let v = run(&["--crank-correction", "knee"]);
+    let theta = v["measured_optimum"]["theta_rad"].as_f64().unwrap();
+    assert!((theta - 119.693f64.to_radians()).abs() < 1e-9, "{theta}");
+    let v = run(&["--crank-quadratic", "0,1,-10"]);
+    let theta = v["measured_optimum"]["theta_rad"].as_f64().unwrap();
+    assert!((theta - 90f64.to_radians()).abs() < 1e-9, "{theta}");
+    assert_eq!(v["measured_optimum"]["torque_nm"], 226.0);
+}
