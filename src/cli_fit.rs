@@ -10,19 +10,27 @@ use squatjump::output;
 use squatjump::scene::Joint;
 use squatjump::subject_builder::{self, Anthropometrics, ComRule};
 
+/// The joint of `--joint`.
 #[derive(Clone, Copy, ValueEnum)]
 pub enum JointArg {
+    /// Hip extensors.
     Hip,
+    /// Knee extensors.
     Knee,
+    /// Ankle plantar flexors.
     Ankle,
 }
 
+/// The surface of `--model`.
 #[derive(Clone, Copy, ValueEnum)]
 pub enum FitModelArg {
+    /// Model A (5 parameters).
     A,
+    /// Model B (9 parameters, Tmax derived).
     B,
 }
 
+/// The rule of `--velocity-weights`.
 #[derive(Clone, Copy, ValueEnum)]
 pub enum WeightsArg {
     /// Each velocity counts the same in total (points grouped by --velocity-bin).
@@ -31,6 +39,7 @@ pub enum WeightsArg {
     Uniform,
 }
 
+/// The rule of `--com-rule`.
 #[derive(Clone, Copy, ValueEnum)]
 pub enum ComRuleArg {
     /// Chandler's thigh and shank COM fractions.
@@ -108,9 +117,12 @@ pub struct FitArgs {
     json: bool,
 }
 
+/// The polynomial of `--crank-correction`.
 #[derive(Clone, Copy, ValueEnum)]
 pub enum CrankArg {
+    /// y = -0.0031 x^2 + 1.5604 x - 9.3697 (deg).
     Hip,
+    /// y = -0.0071 x^2 + 2.7996 x - 89.267 (deg).
     Knee,
 }
 
