@@ -10,6 +10,8 @@ use squatjump::scene::TorqueModel;
 use squatjump::search::{self, Goal, Method, ScoreTerm, SearchOptions};
 use squatjump::{analysis, bench, output, Model, Override, RolloutOptions, StopAt};
 
+mod cli_fit;
+
 #[derive(Parser)]
 #[command(
     name = "squatjump",
@@ -32,8 +34,8 @@ enum ModelArg {
 struct SceneArgs {
     /// The scene file (RON).
     scene: PathBuf,
-    /// Use this subject file instead of the scene's subject (e.g.
-    /// scenes/subject_athlete_toe_deg.ron, the toe read in N m/deg).
+    /// Use this subject file instead of the scene's subject (e.g. one built by
+    /// `squatjump subject`, or scenes/subject_athlete_toe_deg.ron, the toe read in N m/deg).
     #[arg(long, value_name = "FILE")]
     subject: Option<PathBuf>,
     /// Time step, s.
@@ -278,6 +280,12 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Fit a torque generator to dynamometer points (docs/model.md §14): a CSV with a header
+    /// row and the columns angle_rad, velocity_rad_s, torque_nm (one leg). Model B by
+    /// simulated annealing and CMA-ES on the weighted cost, Model A by bounded least squares.
+    FitTorque(Box<cli_fit::FitArgs>),
+    /// Build a subject file from body mass and segment lengths (docs/model.md §15).
+    Subject(Box<cli_fit::SubjectArgs>),
     /// Run one squat jump and print its summary.
     Run {
         #[command(flatten)]
@@ -724,6 +732,8 @@ fn run() -> anyhow::Result<()> {
             let sc = squatjump::load_scene(&search.scene.scene, &search.scene.overrides())?;
             run_search(&sc, Goal::Optimize, &search, initial_activation)?;
         }
+        Command::FitTorque(args) => cli_fit::fit_torque(&args)?,
+        Command::Subject(args) => cli_fit::subject(&args)?,
         Command::Run { scene, json, csv } => {
             let sc = squatjump::load_scene(&scene.scene, &scene.overrides())?;
             let measured = squatjump::scene::load_measured_grf(&sc)?;

@@ -703,6 +703,18 @@ pub fn parse_scene(path: &Path, text: &str, overrides: &[Override]) -> Result<Sc
     Ok(scene)
 }
 
+/// Reads and validates a subject file (errors name the file and the field).
+pub fn load_subject(path: &Path) -> Result<Subject> {
+    let text = read(path)?;
+    let s: Subject = parse(path, &text)?;
+    validate_subject(&s).map_err(|(field, message)| Error::Invalid {
+        path: path.to_path_buf(),
+        field,
+        message,
+    })?;
+    Ok(s)
+}
+
 /// Reads, merges, overrides and validates a scene file.
 pub fn load_scene(path: &Path, overrides: &[Override]) -> Result<Scene> {
     let text = read(path)?;
@@ -772,16 +784,7 @@ pub fn load_measured_grf(scene: &Scene) -> Result<Option<GrfCurve>> {
 
 fn apply_override(scene: &mut Scene, o: &Override) -> Result<()> {
     match o {
-        Override::Subject(path) => {
-            let text = read(path)?;
-            let subject: Subject = parse(path, &text)?;
-            validate_subject(&subject).map_err(|(field, message)| Error::Invalid {
-                path: path.clone(),
-                field: format!("subject.{field}"),
-                message,
-            })?;
-            scene.subject = subject;
-        }
+        Override::Subject(path) => scene.subject = load_subject(path)?,
         Override::Dt(dt) => scene.integration.dt_s = *dt,
         Override::Model(m) => scene.torque_model = *m,
         Override::Load(kg) => {
