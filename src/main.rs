@@ -122,6 +122,10 @@ struct SearchArgs {
     /// Save the search state to this file (atomically, every --checkpoint-every-s).
     #[arg(long, value_name = "FILE")]
     checkpoint: Option<PathBuf>,
+    /// Write a report directory: plots (SVG, PNG), report.html with the stick figure,
+    /// summary.json, the best run's CSV and the convergence curve.
+    #[arg(long, value_name = "DIR")]
+    report: Option<PathBuf>,
     /// Seconds between checkpoint saves.
     #[arg(long, default_value_t = 2.0)]
     checkpoint_every_s: f64,
@@ -209,6 +213,10 @@ enum Command {
         /// Print a JSON array of `run --json` objects, each with a `contact` key.
         #[arg(long)]
         json: bool,
+        /// Write a report directory with the settings overlaid on each plot, a stick figure
+        /// per setting, summary.json and one CSV per setting.
+        #[arg(long, value_name = "DIR")]
+        report: Option<PathBuf>,
     },
     /// Run one squat jump and print its summary.
     Run {
@@ -220,6 +228,13 @@ enum Command {
         /// Write the per-step record to this CSV file.
         #[arg(long, value_name = "FILE")]
         csv: Option<PathBuf>,
+        /// Write the per-step record as an OpenSim storage file (.sto; angles in rad).
+        #[arg(long, value_name = "FILE")]
+        sto: Option<PathBuf>,
+        /// Write a report directory: plots (SVG, PNG), report.html (summary table, plots,
+        /// animated stick figure; open it in a browser), summary.json and record.csv.
+        #[arg(long, value_name = "DIR")]
+        report: Option<PathBuf>,
     },
 }
 
@@ -332,7 +347,7 @@ fn run_search(
     })?;
     bar.finish_and_clear();
     let best_scene = search::apply(sc, &vars, &result.best_x);
-    let best = squatjump::simulate(&Model::build(&best_scene), landing());
+    let best = squatjump::rollout::simulate_with_poses(&Model::build(&best_scene), landing());
     let best_run = analysis::summarize(&best);
     let report = SearchReport {
         method: options.method.name(),
@@ -357,6 +372,43 @@ fn run_search(
     }
     if let Some(path) = &a.write_scene {
         output::write_atomic(path, squatjump::scene::to_ron(&best_scene)?.as_bytes())?;
+    }
+    if let Some(dir) = &a.report {
+        let measured = squatjump::scene::load_measured_grf(&best_scene)?;
+        let what = match goal {
+            Goal::Match(_) => "match",
+            Goal::Optimize => "optimize",
+        };
+        let mut notes = vec![format!(
+            "{} by {}, seed {}: {} evaluations, best score {:.4}",
+            what, report.method, a.seed, report.evaluations, report.best_score
+        )];
+        notes.extend(
+            report
+                .best_variables
+                .iter()
+                .map(|(k, v)| format!("{k} = {v:.4}")),
+        );
+        let score = match goal {
+            Goal::Match(_) => "deg",
+            Goal::Optimize => "-h in cm",
+        };
+        output::report::write_report(
+            dir,
+            &output::report::Report {
+                title: format!("{} — {what}, best run", sc.name),
+                notes,
+                runs: vec![output::report::ReportRun {
+                    label: "best",
+                    scene: &best_scene,
+                    result: &best,
+                }],
+                measured_grf: measured.as_ref(),
+                summary_json: serde_json::to_value(&report)?,
+                history: Some((&result.history, score.to_string())),
+                extra_charts: Vec::new(),
+            },
+        )?;
     }
     if a.json {
         println!("{json}");
@@ -434,7 +486,11 @@ fn run() -> anyhow::Result<()> {
                 );
             }
         }
-        Command::Compare { mut scene, json } => {
+        Command::Compare {
+            mut scene,
+            json,
+            report,
+        } => {
             let contacts = scene.contact.take();
             let base = squatjump::load_scene(&scene.scene, &scene.overrides())?;
             let names: Vec<String> = match contacts {
@@ -451,17 +507,51 @@ fn run() -> anyhow::Result<()> {
                     squatjump::load_scene(&scene.scene, &overrides)
                 })
                 .collect::<Result<Vec<_>, _>>()?;
-            let runs: Vec<output::ContactRun> = scenes
+            let simulate = if report.is_some() {
+                squatjump::rollout::simulate_with_poses
+            } else {
+                squatjump::simulate
+            };
+            let results: Vec<squatjump::RolloutResult> = scenes
                 .par_iter()
-                .zip(names.par_iter())
-                .map(|(sc, name)| {
-                    let result = squatjump::simulate(&Model::build(sc), landing());
-                    output::ContactRun {
-                        contact: name.clone(),
-                        summary: analysis::summarize_against(&result, measured.as_ref()),
-                    }
+                .map(|sc| simulate(&Model::build(sc), landing()))
+                .collect();
+            let runs: Vec<output::ContactRun> = results
+                .iter()
+                .zip(&names)
+                .map(|(result, name)| output::ContactRun {
+                    contact: name.clone(),
+                    summary: analysis::summarize_against(result, measured.as_ref()),
                 })
                 .collect();
+            if let Some(dir) = &report {
+                output::report::write_report(
+                    dir,
+                    &output::report::Report {
+                        title: format!("{} — contact settings compared", base.name),
+                        notes: vec![format!(
+                            "model {:?}, dt {} s, settings: {}",
+                            base.torque_model,
+                            base.integration.dt_s,
+                            names.join(", ")
+                        )],
+                        runs: scenes
+                            .iter()
+                            .zip(&names)
+                            .zip(&results)
+                            .map(|((scene, label), result)| output::report::ReportRun {
+                                label,
+                                scene,
+                                result,
+                            })
+                            .collect(),
+                        measured_grf: measured.as_ref(),
+                        summary_json: serde_json::to_value(&runs)?,
+                        history: None,
+                        extra_charts: Vec::new(),
+                    },
+                )?;
+            }
             if json {
                 println!("{}", serde_json::to_string_pretty(&runs)?);
             } else {
@@ -495,14 +585,52 @@ fn run() -> anyhow::Result<()> {
             let sc = squatjump::load_scene(&search.scene.scene, &search.scene.overrides())?;
             run_search(&sc, Goal::Optimize, &search, initial_activation)?;
         }
-        Command::Run { scene, json, csv } => {
+        Command::Run {
+            scene,
+            json,
+            csv,
+            sto,
+            report,
+        } => {
             let sc = squatjump::load_scene(&scene.scene, &scene.overrides())?;
             let measured = squatjump::scene::load_measured_grf(&sc)?;
             let model = Model::build(&sc);
-            let result = squatjump::simulate(&model, landing());
+            let result = if report.is_some() {
+                squatjump::rollout::simulate_with_poses(&model, landing())
+            } else {
+                squatjump::simulate(&model, landing())
+            };
             let summary = analysis::summarize_against(&result, measured.as_ref());
             if let Some(path) = csv {
                 output::write_atomic(&path, &output::record_csv(&result.record)?)?;
+            }
+            if let Some(path) = sto {
+                output::write_atomic(&path, &output::sto::record_sto(&sc.name, &result.record))?;
+            }
+            if let Some(dir) = &report {
+                output::report::write_report(
+                    dir,
+                    &output::report::Report {
+                        title: format!("{} — run", sc.name),
+                        notes: vec![format!(
+                            "model {:?}, contact {}, dt {} s, hold {} s, outcome {}",
+                            sc.torque_model,
+                            sc.contact,
+                            sc.integration.dt_s,
+                            sc.hold_s,
+                            summary.outcome.name()
+                        )],
+                        runs: vec![output::report::ReportRun {
+                            label: "simulated",
+                            scene: &sc,
+                            result: &result,
+                        }],
+                        measured_grf: measured.as_ref(),
+                        summary_json: serde_json::to_value(&summary)?,
+                        history: None,
+                        extra_charts: Vec::new(),
+                    },
+                )?;
             }
             if json {
                 println!("{}", serde_json::to_string_pretty(&summary)?);

@@ -47,6 +47,24 @@ pub struct Sample {
     pub cop_x: Option<f64>,
 }
 
+/// Most toe links a [`Pose`] holds (the scene allows 1 to 20).
+pub const MAX_TOE_LINKS: usize = 20;
+
+/// Where the model's bodies are at the end of a step, for drawing it: each body's frame
+/// origin (x, y, m) and rotation (rad) as `[x, y, angle]`, in f32 (plenty for a figure).
+/// Recorded only on request ([`Rollout::record_poses`]), in a buffer allocated up front.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pose {
+    /// Foot, shanks, thighs and upper body (frames as in [`crate::model`]).
+    pub segments: [[f32; 3]; 4],
+    /// Toe links, ball to tip; the first `toe_links` are used.
+    pub toe: [[f32; 3]; MAX_TOE_LINKS],
+    /// Number of toe links.
+    pub toe_links: u8,
+    /// Height of the force plate's top, m (0 unless the plate is compliant).
+    pub plate_top_y: f32,
+}
+
 /// How a rollout ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -177,6 +195,9 @@ pub struct Rollout<'m> {
     pub t: f64,
     /// The record, one row per step.
     pub record: Vec<Sample>,
+    /// Body poses, one per row of the record, when [`Rollout::record_poses`] asked for them
+    /// (empty otherwise).
+    pub poses: Vec<Pose>,
     kin: Kinematics,
     start_com_y: f64,
     toe_off: Option<usize>,
@@ -196,6 +217,8 @@ pub struct RolloutResult {
     pub outcome: Outcome,
     /// The per-step record.
     pub record: Vec<Sample>,
+    /// Body poses, one per row of `record`, if they were recorded (else empty).
+    pub poses: Vec<Pose>,
     /// Index in `record` of the toe-off row.
     pub toe_off: Option<usize>,
     /// Index in `record` of the landing row.
@@ -228,6 +251,7 @@ impl<'m> Rollout<'m> {
             steps: 0,
             t: 0.0,
             record: Vec::with_capacity(model.max_steps + 1),
+            poses: Vec::new(),
             kin: Kinematics {
                 angle: [0.0; 3],
                 omega: [0.0; 3],
@@ -252,6 +276,44 @@ impl<'m> Rollout<'m> {
         r.kin = r.kinematics();
         r.start_com_y = r.kin.com[1];
         r
+    }
+
+    /// Also record the body poses at every step (for drawing the model), into a buffer
+    /// allocated here for the whole rollout, so that the steps still allocate nothing.
+    pub fn record_poses(mut self) -> Self {
+        self.poses = Vec::with_capacity(self.model.max_steps + 1);
+        self
+    }
+
+    /// The poses of the model's bodies now.
+    fn pose(&self) -> Pose {
+        let h = &self.model.handles;
+        let b = &self.world.bodies;
+        let frame = |handle: RigidBodyHandle| {
+            let rb = &b[handle];
+            let (p, r) = (rb.translation(), rb.rotation());
+            [
+                float(p.x) as f32,
+                float(p.y) as f32,
+                float(r.sin()).atan2(float(r.cos())) as f32,
+            ]
+        };
+        let mut toe = [[0.0f32; 3]; MAX_TOE_LINKS];
+        for (slot, &link) in toe.iter_mut().zip(&h.toe) {
+            *slot = frame(link);
+        }
+        let plate_top_y = h.plate.map_or(0.0, |p| float(b[p].translation().y) as f32);
+        Pose {
+            segments: [
+                frame(h.foot),
+                frame(h.shanks),
+                frame(h.thighs),
+                frame(h.upper_body),
+            ],
+            toe,
+            toe_links: h.toe.len().min(MAX_TOE_LINKS) as u8,
+            plate_top_y,
+        }
     }
 
     /// Row of the record at toe-off, once it happened.
@@ -564,6 +626,10 @@ impl<'m> Rollout<'m> {
             global_power: grf_y * k.com_v[1],
             cop_x,
         });
+        if self.poses.capacity() > self.poses.len() {
+            let pose = self.pose();
+            self.poses.push(pose);
+        }
         let row = self.record.len() - 1;
         let pushing = self.t >= scene.hold_s - 1e-12;
         match self.toe_off {
@@ -716,6 +782,7 @@ impl<'m> Rollout<'m> {
                 Outcome::NoTakeoff
             }),
             record: self.record,
+            poses: self.poses,
             toe_off: self.toe_off,
             landing: self.landing,
             limit_violations,
@@ -734,6 +801,11 @@ fn anchor_gap(b: &RigidBodySet, a: &JointAnchors) -> f64 {
     let p1 = to_d(b[a.body1].position() * a.anchor1);
     let p2 = to_d(b[a.body2].position() * a.anchor2);
     (p1 - p2).length()
+}
+
+/// Runs one rollout of a model, recording the body poses as well (for drawing it).
+pub fn simulate_with_poses(model: &Model, options: RolloutOptions) -> RolloutResult {
+    Rollout::new(model, options).record_poses().run()
 }
 
 /// Runs one rollout of a model.

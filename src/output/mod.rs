@@ -1,5 +1,12 @@
 //! Outputs: the per-step CSV record, the JSON summary and the human summary beside the
 //! athlete's measured values. Files are written atomically (temporary file, then rename).
+//! The submodules draw the plots, write the HTML report and the OpenSim storage file.
+
+pub mod charts;
+pub mod figure;
+pub mod plots;
+pub mod report;
+pub mod sto;
 
 use std::io::Write;
 use std::path::Path;
@@ -79,25 +86,35 @@ pub fn record_csv(record: &[Sample]) -> Result<Vec<u8>> {
     let mut row: Vec<String> = Vec::with_capacity(CSV_COLUMNS.len());
     for s in record {
         row.clear();
-        let mut push = |v: f64| row.push(format!("{v}"));
-        push(s.t);
-        s.angle.iter().for_each(|&v| push(v));
-        s.omega.iter().for_each(|&v| push(v));
-        s.act.iter().for_each(|&v| push(v));
-        s.torque.iter().for_each(|&v| push(v));
-        s.power.iter().for_each(|&v| push(v));
-        for v in [
-            s.grf_x, s.grf_y, s.com[0], s.com[1], s.com_v[0], s.com_v[1], s.hip_vy,
-        ] {
-            push(v);
-        }
-        row.push(s.barbell_vy.map_or(String::new(), |v| format!("{v}")));
-        row.push(format!("{}", s.global_power));
-        row.push(s.cop_x.map_or(String::new(), |v| format!("{v}")));
+        row.extend(
+            csv_values(s)
+                .iter()
+                .map(|v| v.map_or(String::new(), |v| format!("{v}"))),
+        );
         w.write_record(&row).map_err(e)?;
     }
     w.into_inner()
         .map_err(|err| Error::Output(format!("CSV: {}", err.error())))
+}
+
+/// One sample's values in the order of [`CSV_COLUMNS`] (`None`: the value does not apply).
+pub fn csv_values(s: &Sample) -> [Option<f64>; CSV_COLUMNS.len()] {
+    let mut v = [None; CSV_COLUMNS.len()];
+    let values = std::iter::once(s.t)
+        .chain(s.angle)
+        .chain(s.omega)
+        .chain(s.act)
+        .chain(s.torque)
+        .chain(s.power)
+        .chain([
+            s.grf_x, s.grf_y, s.com[0], s.com[1], s.com_v[0], s.com_v[1], s.hip_vy,
+        ])
+        .map(Some)
+        .chain([s.barbell_vy, Some(s.global_power), s.cop_x]);
+    for (slot, x) in v.iter_mut().zip(values) {
+        *slot = x;
+    }
+    v
 }
 
 fn deg(r: f64) -> f64 {
@@ -110,7 +127,6 @@ fn opt(v: Option<f64>, prec: usize) -> String {
 
 /// The human summary of a run, with the athlete's measured values beside the simulated ones.
 pub fn human_summary(scene: &Scene, s: &RunSummary, x: &RunExtras) -> String {
-    let t = &scene.targets;
     let mut out = format!(
         "{} — model {:?}, contact {}, dt {} s, activation clock {}, hold {} s\n  outcome: {}{}\n  {:<34} {:>10} {:>10}\n",
         scene.name,
@@ -129,6 +145,27 @@ pub fn human_summary(scene: &Scene, s: &RunSummary, x: &RunExtras) -> String {
         "simulated",
         "measured"
     );
+    for (label, sim, measured, prec, unit) in summary_rows(scene, s, x) {
+        out.push_str(&format!(
+            "  {label:<34} {:>10} {:>10}  {unit}\n",
+            opt(sim, prec),
+            opt(measured, prec)
+        ));
+    }
+    out.push_str(&format!(
+        "  total mass {:.2} kg, {} steps\n",
+        s.total_mass_kg, s.steps
+    ));
+    out
+}
+
+/// A line of the human summary: label, simulated value, measured value, decimals, unit
+/// (angles and angular velocities in deg and deg/s, the rest SI).
+pub type SummaryRow = (String, Option<f64>, Option<f64>, usize, &'static str);
+
+/// The lines of the human summary (and of the report's table): simulated beside measured.
+pub fn summary_rows(scene: &Scene, s: &RunSummary, x: &RunExtras) -> Vec<SummaryRow> {
+    let t = &scene.targets;
     let angle = |j: Joint| s.angles_toe_off_rad.map(|a| deg(pick(&a, j)));
     let mut rows: Vec<SummaryRow> = vec![
         (
@@ -246,22 +283,8 @@ pub fn human_summary(scene: &Scene, s: &RunSummary, x: &RunExtras) -> String {
             "deg/s",
         ));
     }
-    for (label, sim, measured, prec, unit) in rows {
-        out.push_str(&format!(
-            "  {label:<34} {:>10} {:>10}  {unit}\n",
-            opt(sim, prec),
-            opt(measured, prec)
-        ));
-    }
-    out.push_str(&format!(
-        "  total mass {:.2} kg, {} steps\n",
-        s.total_mass_kg, s.steps
-    ));
-    out
+    rows
 }
-
-/// A line of the human summary: label, simulated value, measured value, decimals, unit.
-type SummaryRow = (String, Option<f64>, Option<f64>, usize, &'static str);
 
 /// One joint's value.
 fn pick(v: &JointValues, j: Joint) -> f64 {
