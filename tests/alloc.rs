@@ -37,7 +37,12 @@ fn count() -> usize {
 #[test]
 fn our_per_step_code_allocates_nothing() {
     // One test function only: the counter is global to the process.
-    for name in common::SHIPPED {
+    // Each scene with and without the body poses a report draws (their buffer is allocated
+    // before the first step).
+    for (name, poses) in common::SHIPPED
+        .into_iter()
+        .flat_map(|n| [(n, false), (n, true)])
+    {
         let model = Model::build(&common::scene(name, &[]));
         let mut r = Rollout::new(
             &model,
@@ -46,6 +51,9 @@ fn our_per_step_code_allocates_nothing() {
                 ..RolloutOptions::default()
             },
         );
+        if poses {
+            r = r.record_poses();
+        }
         let (mut ours, mut apply, mut rapier, mut steps) = (0usize, 0usize, 0usize, 0usize);
         let mut toe_off_event = 0usize;
         loop {
@@ -74,8 +82,10 @@ fn our_per_step_code_allocates_nothing() {
                 break;
             }
         }
+        let expected_poses = if poses { r.record.len() } else { 0 };
+        assert_eq!(r.poses.len(), expected_poses, "{name}: one pose per row");
         println!(
-            "{name}: {steps} steps; squatjump's own code {ours} allocations; rapier: {:.2} per \
+            "{name} (poses {poses}): {steps} steps; squatjump's own code {ours} allocations; rapier: {:.2} per \
              step in its pipeline step, {:.2} per step recording the bodies we put torques on, \
              {toe_off_event} at toe-off",
             rapier as f64 / steps as f64,

@@ -284,3 +284,73 @@ pub fn convergence_chart(history: &[(usize, f64)], score: &str) -> Chart {
         }],
     }
 }
+
+/// The load–height chart of a load series (for `loads`): the simulated (load, jump height)
+/// points, the regression line h = a + b * load given as `(a, b)` (m, m/kg), drawn out to
+/// the zero-height load, and that load marked. Loads kg, heights m.
+pub fn load_height_chart(
+    points: &[(f64, f64)],
+    line: Option<(f64, f64)>,
+    zero_height_load_kg: Option<f64>,
+) -> Chart {
+    let mut series = vec![Series {
+        label: "simulated".into(),
+        points: points.to_vec(),
+        color: 0,
+        kind: SeriesKind::Points,
+    }];
+    if let Some((a, b)) = line {
+        let lo = points.iter().map(|p| p.0).fold(f64::INFINITY, f64::min);
+        let hi = points
+            .iter()
+            .map(|p| p.0)
+            .chain(zero_height_load_kg)
+            .fold(f64::NEG_INFINITY, f64::max);
+        if lo.is_finite() && hi.is_finite() {
+            series.push(Series {
+                label: "regression".into(),
+                points: vec![(lo, a + b * lo), (hi, a + b * hi)],
+                color: 1,
+                kind: SeriesKind::Dashed,
+            });
+        }
+    }
+    let marks = zero_height_load_kg
+        .map(|l| Mark::Point {
+            x: l,
+            y: 0.0,
+            label: format!("zero-height load {l:.1} kg"),
+        })
+        .into_iter()
+        .collect();
+    Chart {
+        name: "load_height".into(),
+        title: "Jump height against load".into(),
+        x_label: "extra load (kg)".into(),
+        panels: vec![Panel {
+            title: String::new(),
+            y_label: "jump height (m)".into(),
+            series,
+            marks,
+        }],
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_load_height_chart_reaches_the_zero_height_load_and_draws() {
+        let pts = [(0.0, 0.24), (25.0, 0.17), (50.0, 0.11)];
+        let c = load_height_chart(&pts, Some((0.237, -0.0026)), Some(91.2));
+        let line = &c.panels[0].series[1].points;
+        assert_eq!(line[0].0, 0.0);
+        assert_eq!(line[1].0, 91.2);
+        assert!((line[1].1 - (0.237 - 0.0026 * 91.2)).abs() < 1e-12);
+        let svg = crate::output::plots::svg(&c).unwrap();
+        assert!(svg.contains("zero-height load 91.2 kg"));
+        // Three dots and the dashed line's segments.
+        assert!(svg.matches("<circle").count() >= 3, "{svg}");
+    }
+}
