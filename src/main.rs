@@ -405,7 +405,11 @@ fn run_search(
                 }],
                 measured_grf: measured.as_ref(),
                 summary_json: serde_json::to_value(&report)?,
-                history: Some((&result.history, score.to_string())),
+                history: Some(output::report::Convergence {
+                    history: &result.history,
+                    evaluations: result.evaluations,
+                    score: score.to_string(),
+                }),
                 extra_charts: Vec::new(),
             },
         )?;

@@ -256,9 +256,21 @@ pub fn run_charts(scene: &Scene, runs: &[PlotRun], measured: Option<&GrfCurve>) 
     ]
 }
 
-/// The convergence curve of a search: best score against evaluations.
-pub fn convergence_chart(history: &[(usize, f64)], score: &str) -> Chart {
-    let points: Vec<(f64, f64)> = history.iter().map(|&(n, b)| (n as f64, b)).collect();
+/// The convergence curve of a search: best score against evaluations, as steps (the best
+/// holds until the next improvement), out to `evaluations` in all.
+pub fn convergence_chart(history: &[(usize, f64)], evaluations: usize, score: &str) -> Chart {
+    let mut steps: Vec<(f64, f64)> = Vec::with_capacity(2 * history.len() + 1);
+    for (i, &(n, b)) in history.iter().enumerate() {
+        if i > 0 {
+            steps.push((n as f64, history[i - 1].1));
+        }
+        steps.push((n as f64, b));
+    }
+    if let Some(&(n, b)) = history.last() {
+        if evaluations > n {
+            steps.push((evaluations as f64, b));
+        }
+    }
     Chart {
         name: "convergence".into(),
         title: "Search convergence".into(),
@@ -269,13 +281,13 @@ pub fn convergence_chart(history: &[(usize, f64)], score: &str) -> Chart {
             series: vec![
                 Series {
                     label: "best so far".into(),
-                    points: points.clone(),
+                    points: steps,
                     color: 0,
                     kind: SeriesKind::Line,
                 },
                 Series {
                     label: String::new(),
-                    points,
+                    points: history.iter().map(|&(n, b)| (n as f64, b)).collect(),
                     color: 0,
                     kind: SeriesKind::Points,
                 },
@@ -339,6 +351,15 @@ pub fn load_height_chart(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn convergence_is_a_staircase_to_the_last_evaluation() {
+        let c = convergence_chart(&[(8, -20.0), (16, -24.0)], 40, "-h in cm");
+        assert_eq!(
+            c.panels[0].series[0].points,
+            vec![(8.0, -20.0), (16.0, -20.0), (16.0, -24.0), (40.0, -24.0)]
+        );
+    }
 
     #[test]
     fn the_load_height_chart_reaches_the_zero_height_load_and_draws() {

@@ -82,7 +82,7 @@ pub enum Mark {
     VLine {
         /// x, in the panel's units.
         x: f64,
-        /// Text at its top.
+        /// Text near its foot.
         label: String,
     },
 }
@@ -318,7 +318,7 @@ fn draw<DB: DrawingBackend>(
                     .map_err(e)?;
                     c.draw_series(std::iter::once(Text::new(
                         label.clone(),
-                        (*x, ys.end),
+                        (*x, ys.start + 0.08 * (ys.end - ys.start)),
                         ("sans-serif", 12).into_font().color(&grey),
                     )))
                     .map_err(e)?;

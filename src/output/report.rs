@@ -47,10 +47,21 @@ pub struct Report<'a> {
     pub measured_grf: Option<&'a GrfCurve>,
     /// The command's JSON object (what `--json` prints), written as `summary.json`.
     pub summary_json: serde_json::Value,
-    /// A search's convergence: (evaluations, best score) and what the score is.
-    pub history: Option<(&'a [(usize, f64)], String)>,
+    /// A search's convergence, plotted as `convergence`.
+    pub history: Option<Convergence<'a>>,
     /// More charts, drawn after the others (e.g. a load-height regression).
     pub extra_charts: Vec<Chart>,
+}
+
+/// A search's progress.
+#[derive(Debug, Clone)]
+pub struct Convergence<'a> {
+    /// (evaluations so far, best score) after every improvement.
+    pub history: &'a [(usize, f64)],
+    /// Evaluations in all.
+    pub evaluations: usize,
+    /// What the score is (its unit), for the axis label.
+    pub score: String,
 }
 
 /// One plot in `plots.json`: its files and size.
@@ -167,8 +178,12 @@ pub fn report_charts(report: &Report) -> Vec<Chart> {
         Some(first) => charts::run_charts(first.scene, &runs, report.measured_grf),
         None => Vec::new(),
     };
-    if let Some((history, score)) = &report.history {
-        out.push(charts::convergence_chart(history, score));
+    if let Some(c) = &report.history {
+        out.push(charts::convergence_chart(
+            c.history,
+            c.evaluations,
+            &c.score,
+        ));
     }
     out.extend(report.extra_charts.iter().cloned());
     out
