@@ -167,6 +167,14 @@ fn each_plot_is_a_valid_svg_and_png_of_its_stated_size_with_data() {
             "{name}.png: {} colours in the plot area",
             colours.len()
         );
+        // The title is drawn (with the bundled font: no system fonts are looked up).
+        let title_ink = (0..img.width * 30)
+            .filter(|&i| img.rgba[i as usize][..3] != [255, 255, 255])
+            .count();
+        assert!(
+            title_ink > 100,
+            "{name}.png: {title_ink} pixels of title text"
+        );
         let (r, g, b) = squatjump::output::plots::PALETTE[0];
         let data_pixels = img.rgba.iter().filter(|p| p[..3] == [r, g, b]).count();
         assert!(
