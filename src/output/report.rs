@@ -264,9 +264,9 @@ fn summary_table(report: &Report) -> String {
     for r in &report.runs {
         h.push_str(&format!("<th>{}</th>", escape(r.label)));
     }
-    h.push_str("<th>measured</th><th>unit</th></tr></thead><tbody>\n");
+    h.push_str("<th>measured</th><th class=\"unit\">unit</th></tr></thead><tbody>\n");
     h.push_str(&format!(
-        "<tr data-key=\"outcome\"><td>outcome</td>{}<td></td><td></td></tr>\n",
+        "<tr data-key=\"outcome\"><td>outcome</td>{}<td></td><td class=\"unit\"></td></tr>\n",
         report
             .runs
             .iter()
@@ -279,16 +279,18 @@ fn summary_table(report: &Report) -> String {
         } else {
             format!("row{i}")
         };
+        // The unit has its own column, and moves into the label on narrow screens.
         h.push_str(&format!(
-            "<tr data-key=\"{key}\"><td>{}</td>",
-            escape(label)
+            "<tr data-key=\"{key}\"><td>{}<span class=\"u\"> ({})</span></td>",
+            escape(label),
+            escape(unit)
         ));
         for col in &columns {
             let v = col.get(i).and_then(|row| row.1);
             h.push_str(&format!("<td class=\"num\">{}</td>", fmt(v, *prec)));
         }
         h.push_str(&format!(
-            "<td class=\"num measured\">{}</td><td>{}</td></tr>\n",
+            "<td class=\"num measured\">{}</td><td class=\"unit\">{}</td></tr>\n",
             fmt(*measured, *prec),
             escape(unit)
         ));
