@@ -125,15 +125,8 @@ const CMA: Method = Method::Cmaes {
 };
 
 #[test]
-fn the_grid_recovers_the_timings_with_the_push_off_terms_and_cmaes_does_not() {
+fn the_grid_recovers_the_timings_with_the_push_off_terms() {
     let (target, vars) = target_scene();
-    let far = |r: &SearchResult| {
-        r.best_x
-            .iter()
-            .zip(TRUTH)
-            .map(|(a, b)| (a - b).abs())
-            .fold(0.0, f64::max)
-    };
     // Grid: a 6 ms grid, +-6 ms around a start 2-3 ms off the truth (243 points). The truth
     // is not on it; the push-off terms make the grid point nearest the truth the best.
     let off = [0.003, -0.002, 0.002, -0.003, 0.002];
@@ -153,23 +146,29 @@ fn the_grid_recovers_the_timings_with_the_push_off_terms_and_cmaes_does_not() {
     );
     assert_eq!(grid.evaluations, 243);
     assert_recovered("grid", &grid);
-    // A finding, not a defect of the method: CMA-ES from the published timings matches the
-    // toe-off and the push-off (score < 0.1) with timings more than 5 ms from the known ones,
-    // with the push-off terms as without them (README, "How well the timings are known").
-    let with = run_push_off(&target, &vars, &options(CMA.clone(), 1500, 2));
-    let without = run(&target, &vars, &options(CMA, 1500, 2));
+}
+
+#[test]
+fn the_push_off_terms_do_not_identify_the_timings_either() {
+    // A finding, not a defect of a method: timings up to 31 ms from the known ones (knee ramp
+    // 119 instead of 150 ms, knee onset 28 instead of 10 ms; CMA-ES with a population of 48 on
+    // the 1 ms grid found them) match the known toe-off AND its push-off (peak GRF, its time,
+    // the propulsive time) to a score of 0.05, far inside the recovery criterion of 0.5.
+    let (target, vars) = target_scene();
+    let other = [0.107, 0.119, 0.028, 0.162, 0.017];
+    let goal = Goal::Match(PUSH_OFF_TERMS.to_vec());
+    let s = search::score(&target, &vars, &goal, &other);
+    let far = other
+        .iter()
+        .zip(TRUTH)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
     println!(
-        "CMA-ES with the push-off terms {:?} (score {:.4}, {:.1} ms off); toe-off only {:?} \
-         (score {:.4}, {:.1} ms off)",
-        with.best_x,
-        with.best_score,
-        far(&with) * 1e3,
-        without.best_x,
-        without.best_score,
-        far(&without) * 1e3
+        "score {s} at timings {:.1} ms from the known ones",
+        far * 1e3
     );
-    assert!(with.best_score < 0.1 && without.best_score < 0.1);
-    assert!(far(&with) > 0.005 && far(&without) > 0.005);
+    assert!(s < 0.1, "{s}");
+    assert!(far > 0.030, "{far}");
 }
 
 #[test]
