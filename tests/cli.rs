@@ -36,6 +36,8 @@ fn run_json_has_exactly_the_documented_keys() {
     keys.sort();
     let mut expect = vec![
         "outcome",
+        "activation_clock",
+        "hold_s",
         "jump_height_m",
         "com_vy_toe_off_m_s",
         "toe_off_time_s",
@@ -103,9 +105,16 @@ fn csv_has_the_documented_columns_and_one_row_per_step() {
     assert!((t0 - 0.0004).abs() < 1e-12);
     let vy: f64 = rows[0][23].parse().unwrap();
     assert!(vy.is_finite(), "barbell_vy present with a barbell");
+    // Beside it, the settings that made it and the summary.
+    let side: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("bw.csv.json")).unwrap()).unwrap();
+    assert_eq!(side["activation_clock"], "start");
+    assert_eq!(side["hold_s"], 0.075);
+    assert_eq!(side["scene"]["integration"]["dt_s"], 0.0004);
+    assert_eq!(side["summary"], v);
     // No stray temporary file is left behind.
     let entries: Vec<_> = std::fs::read_dir(&dir).unwrap().collect();
-    assert_eq!(entries.len(), 1);
+    assert_eq!(entries.len(), 2);
 }
 
 #[test]
@@ -605,8 +614,20 @@ fn match_and_optimize_report_write_a_runnable_scene_and_resume() {
         written.to_str().unwrap(),
         "--out",
         out.to_str().unwrap(),
+        "--profile-budget",
+        "8",
+        "--profile-span-ms",
+        "3",
+        "--profile-step-ms",
+        "2",
     ]);
     for k in [
+        "goal",
+        "score_terms",
+        "activation_clock",
+        "hold_s",
+        "intervals",
+        "intervals_others_fixed",
         "best_variables",
         "best_score",
         "jump_height_m",
@@ -620,10 +641,51 @@ fn match_and_optimize_report_write_a_runnable_scene_and_resume() {
         assert!(!v[k].is_null(), "{k}: {v}");
     }
     assert_eq!(v["method"], "cmaes");
+    assert_eq!(v["goal"], "match");
     assert_eq!(v["best_variables"].as_object().unwrap().len(), 5);
+    // Every interval holds its best value, the profile holds the others-fixed one.
+    for (name, best) in v["best_variables"].as_object().unwrap() {
+        let best = best.as_f64().unwrap();
+        let get = |key: &str, i: usize| v[key][name][i].as_f64().unwrap();
+        assert!(
+            get("intervals", 0) <= get("intervals_others_fixed", 0),
+            "{name}: {v}"
+        );
+        assert!(
+            get("intervals_others_fixed", 0) <= best + 1e-12,
+            "{name}: {v}"
+        );
+        assert!(
+            best <= get("intervals_others_fixed", 1) + 1e-12,
+            "{name}: {v}"
+        );
+        assert!(
+            get("intervals_others_fixed", 1) <= get("intervals", 1),
+            "{name}: {v}"
+        );
+    }
     let saved: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
     assert_eq!(saved, v);
+    // `profile` from the saved result gives the same intervals.
+    let p = json(&[
+        "profile",
+        bw,
+        "--timings-from",
+        out.to_str().unwrap(),
+        "--profile-budget",
+        "8",
+        "--profile-span-ms",
+        "3",
+        "--profile-step-ms",
+        "2",
+        "--threads",
+        "1",
+        "--json",
+    ]);
+    assert_eq!(p["intervals"], v["intervals"]);
+    assert_eq!(p["intervals_others_fixed"], v["intervals_others_fixed"]);
+    assert_eq!(p["best_score"], v["best_score"]);
     // The written scene runs to the reported best run.
     let again = json(&["run", written.to_str().unwrap(), "--json"]);
     assert_eq!(again, v["best_run"]);
@@ -638,9 +700,11 @@ fn match_and_optimize_report_write_a_runnable_scene_and_resume() {
         "--sa-per-variable",
         "3",
         "--initial-activation",
+        "--no-intervals",
         "--json",
     ]);
     assert_eq!(o["best_variables"].as_object().unwrap().len(), 8);
+    assert!(o["intervals"].is_null());
     let h = o["jump_height_m"].as_f64().unwrap();
     let broken = !o["best_run"]["limit_violations"]
         .as_array()
@@ -662,6 +726,7 @@ fn match_and_optimize_report_write_a_runnable_scene_and_resume() {
         "5",
         "--budget",
         "120",
+        "--no-intervals",
         "--json",
     ];
     let whole = json(&args);
@@ -692,7 +757,7 @@ fn match_and_optimize_report_write_a_runnable_scene_and_resume() {
             "--score",
             "hip_vy",
         ],
-        &["HipVy"],
+        &["`hip_vy` is scored but the scene has no measured value for it"],
     );
 }
 
@@ -713,6 +778,7 @@ fn killing_a_search_leaves_a_valid_checkpoint_to_resume_from() {
         "400",
         "--checkpoint-every-s",
         "0",
+        "--no-intervals",
         "--json",
     ];
     let whole = json(&args);
