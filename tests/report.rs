@@ -357,6 +357,7 @@ fn compare_overlays_the_settings_and_searches_plot_their_convergence() {
             "8",
             "--threads",
             "2",
+            "--no-intervals",
             "--report",
             out.to_str().unwrap(),
         ]);
