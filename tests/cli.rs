@@ -370,7 +370,7 @@ fn the_common_errors_read_exactly_so() {
         "{e}"
     );
     // An impossible value in the file: file, field, what is wrong.
-    let dt = broken(&dir, "dt.ron", "dt_s: 0.0005", "dt_s: -0.001");
+    let dt = broken(&dir, "dt.ron", "dt_s: 0.0004", "dt_s: -0.001");
     assert_eq!(
         error_of(&["run", &dt]),
         format!("error: {dt}: integration.dt_s: must be > 0, got -0.001\n")
