@@ -13,6 +13,7 @@ pub mod engine;
 pub mod error;
 pub mod model;
 pub mod output;
+pub mod predict;
 pub mod rollout;
 pub mod scene;
 pub mod search;

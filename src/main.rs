@@ -6,6 +6,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand, ValueEnum};
 use rayon::prelude::*;
 
+use squatjump::predict::{self, loads, one_rep_max};
 use squatjump::scene::TorqueModel;
 use squatjump::search::{self, Goal, Method, ScoreTerm, SearchOptions};
 use squatjump::{analysis, bench, output, Model, Override, RolloutOptions, StopAt};
@@ -179,6 +180,66 @@ enum Command {
         #[arg(long)]
         initial_activation: bool,
     },
+    /// Optimise the jump height at each extra load and fit H = b0 + b1 * load (docs/model.md
+    /// §12): the load at which the model can no longer leave the ground. The search flags are
+    /// those of `optimize`, per load (each load's seed derives from --seed and the load);
+    /// loads run in parallel. --checkpoint and --resume name a DIRECTORY holding one
+    /// checkpoint per load.
+    Loads {
+        #[command(flatten)]
+        search: SearchArgs,
+        /// Extra loads, kg, comma-separated (0: no barbell; mass and inertia from
+        /// docs/model.md §4 and §15).
+        #[arg(
+            long,
+            value_delimiter = ',',
+            default_value = "0,10,15,20,25,30,35,40,45,50,55"
+        )]
+        loads: Vec<f64>,
+    },
+    /// The heaviest extra load the model lifts from the scene's start posture to standing
+    /// with no flight phase (docs/model.md §13; half-squat one-repetition maximum). Each load's
+    /// timings are searched (the search flags, per load; each load's seed derives from --seed
+    /// and the load); the load is bracketed in --step-kg steps from --start-kg, then bisected
+    /// to --resolution-kg. --checkpoint and --resume name a DIRECTORY holding one checkpoint
+    /// per load; --write-scene writes the scene of the heaviest lift.
+    OneRepMax {
+        #[command(flatten)]
+        search: SearchArgs,
+        /// Standing: hip and knee within this many degrees of 180 deg.
+        #[arg(long, default_value_t = 5.0)]
+        angle_tol_deg: f64,
+        /// Standing: the barbell (the hip without one) at most this far below its height in
+        /// upright standing (hip = knee = 180 deg, ankle 0, sole flat), m.
+        #[arg(long, default_value_t = 0.02)]
+        height_tol_m: f64,
+        /// Bounds of the lift's ramp times, s (LO,HI; they replace the scene's
+        /// `search_bounds`: a lift may activate more slowly than a jump).
+        #[arg(long, value_delimiter = ',', num_args = 2, default_values_t = [0.09, 1.5])]
+        lift_ramp_s: Vec<f64>,
+        /// Bounds of the lift's knee and ankle onsets, s (LO,HI).
+        #[arg(long, value_delimiter = ',', num_args = 2, default_values_t = [0.0, 0.8])]
+        lift_onset_s: Vec<f64>,
+        /// First load tried, kg.
+        #[arg(long, default_value_t = 100.0)]
+        start_kg: f64,
+        /// Bracketing step, kg.
+        #[arg(long, default_value_t = 20.0)]
+        step_kg: f64,
+        /// Bisect to this resolution, kg.
+        #[arg(long, default_value_t = 1.0)]
+        resolution_kg: f64,
+        /// Heaviest load tried, kg.
+        #[arg(long, default_value_t = 400.0)]
+        max_kg: f64,
+        /// End time of each lift, s (a lift not standing by then fails; `--set
+        /// integration.end_s=...` overrides it too).
+        #[arg(long, default_value_t = 3.0)]
+        end_s: f64,
+        /// Write the per-step record of the heaviest lift to this CSV file.
+        #[arg(long, value_name = "FILE")]
+        csv: Option<PathBuf>,
+    },
     /// Measure rollout throughput: N rollouts with activation timings drawn by seed inside
     /// the scene's search bounds, on T threads.
     Bench {
@@ -270,6 +331,59 @@ struct SearchReport {
     best_run: analysis::RunSummary,
 }
 
+impl SearchArgs {
+    /// The search method of these flags; `default_cooling` is simulated annealing's cooling
+    /// when `--sa-cooling` is not given.
+    fn method(&self, default_cooling: f64) -> Method {
+        match self.method {
+            MethodArg::Grid => Method::Grid {
+                step: self.grid_step_ms,
+                window: self.window_ms,
+            },
+            MethodArg::Sa => Method::Annealing {
+                t0: self.sa_t0,
+                cooling: self.sa_cooling.unwrap_or(default_cooling),
+                per_variable: self.sa_per_variable,
+                t_min: self.sa_t_min,
+            },
+            MethodArg::Cmaes => Method::Cmaes {
+                population: Some(self.population),
+                sigma: self.sigma,
+            },
+        }
+    }
+
+    /// The search options of these flags, without checkpoint or resume.
+    fn options(&self, default_cooling: f64) -> anyhow::Result<SearchOptions> {
+        anyhow::ensure!(self.budget > 0, "--budget must be at least 1");
+        let threads = self
+            .threads
+            .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+        anyhow::ensure!(threads > 0, "--threads must be at least 1");
+        Ok(SearchOptions {
+            method: self.method(default_cooling),
+            seed: self.seed,
+            budget: self.budget,
+            threads,
+            checkpoint: None,
+            resume: None,
+            stop_after: self.stop_after,
+        })
+    }
+
+    /// `--checkpoint DIR` and `--resume DIR` of the per-load studies: one checkpoint file per
+    /// load in the directory; resuming keeps saving to the resumed directory unless
+    /// `--checkpoint` names another.
+    fn checkpoint_dirs(&self) -> Option<predict::Checkpoints> {
+        let dir = self.checkpoint.clone().or_else(|| self.resume.clone())?;
+        Some(predict::Checkpoints {
+            dir,
+            every_s: self.checkpoint_every_s,
+            resume_from: self.resume.clone(),
+        })
+    }
+}
+
 fn run_search(
     sc: &squatjump::Scene,
     goal: Goal,
@@ -277,26 +391,10 @@ fn run_search(
     initial_activation: bool,
 ) -> anyhow::Result<()> {
     let vars = search::variables(sc, &goal, initial_activation);
-    let method = match a.method {
-        MethodArg::Grid => Method::Grid {
-            step: a.grid_step_ms,
-            window: a.window_ms,
-        },
-        MethodArg::Sa => Method::Annealing {
-            t0: a.sa_t0,
-            cooling: a.sa_cooling.unwrap_or(match goal {
-                Goal::Match(_) => 0.1,
-                Goal::Optimize => 0.2,
-            }),
-            per_variable: a.sa_per_variable,
-            t_min: a.sa_t_min,
-        },
-        MethodArg::Cmaes => Method::Cmaes {
-            population: Some(a.population),
-            sigma: a.sigma,
-        },
-    };
-    anyhow::ensure!(a.budget > 0, "--budget must be at least 1");
+    let mut options = a.options(match goal {
+        Goal::Optimize => 0.2,
+        _ => 0.1,
+    })?;
     let resume = match &a.resume {
         None => None,
         Some(path) => {
@@ -308,23 +406,13 @@ fn run_search(
             )
         }
     };
-    let checkpoint = a
+    options.checkpoint = a
         .checkpoint
         .clone()
         .or_else(|| a.resume.clone())
         .map(|p| (p, a.checkpoint_every_s));
-    let threads = a
-        .threads
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-    let options = SearchOptions {
-        method,
-        seed: a.seed,
-        budget: a.budget,
-        threads,
-        checkpoint,
-        resume,
-        stop_after: a.stop_after,
-    };
+    options.resume = resume;
+    let threads = options.threads;
     let bar = progress(a.budget as u64, "evaluations");
     let result = search::search(sc, &vars, &goal, &options, &|n, best| {
         bar.set_position(n as u64);
@@ -362,10 +450,10 @@ fn run_search(
         println!("{json}");
     } else {
         let kind = match goal {
-            Goal::Match(_) => "matching (SPEC 10 score, deg)",
             Goal::Optimize => {
                 "jump-height optimisation (score: -h in cm, 10 cm off per limit violation)"
             }
+            _ => "matching (SPEC 10 score, deg)",
         };
         println!(
             "{} — {kind} by {}, seed {}{}",
@@ -494,6 +582,120 @@ fn run() -> anyhow::Result<()> {
         } => {
             let sc = squatjump::load_scene(&search.scene.scene, &search.scene.overrides())?;
             run_search(&sc, Goal::Optimize, &search, initial_activation)?;
+        }
+        Command::Loads { search, loads } => {
+            anyhow::ensure!(
+                search.scene.load.is_none(),
+                "--load does not apply to `loads`: give the loads with --loads"
+            );
+            anyhow::ensure!(
+                search.write_scene.is_none(),
+                "--write-scene does not apply to `loads`"
+            );
+            let sc = squatjump::load_scene(&search.scene.scene, &search.scene.overrides())?;
+            let options = loads::LoadsOptions {
+                search: search.options(0.2)?,
+                checkpoints: search.checkpoint_dirs(),
+            };
+            let bar = progress((search.budget * loads.len()) as u64, "evaluations");
+            let report = loads::run(&sc, &loads, &options, &|n| bar.set_position(n as u64))?;
+            bar.finish_and_clear();
+            let json = serde_json::to_string_pretty(&report)?;
+            if let Some(path) = &search.out {
+                output::write_atomic(path, json.as_bytes())?;
+            }
+            if search.json {
+                println!("{json}");
+            } else {
+                print!(
+                    "{}",
+                    output::predict::loads_text(&sc, &report, options.search.threads)
+                );
+            }
+            for m in &report.messages {
+                eprintln!("note: {m}");
+            }
+        }
+        Command::OneRepMax {
+            search,
+            angle_tol_deg,
+            height_tol_m,
+            lift_ramp_s,
+            lift_onset_s,
+            start_kg,
+            step_kg,
+            resolution_kg,
+            max_kg,
+            end_s,
+            csv,
+        } => {
+            let pair = |v: &[f64], flag: &str| -> anyhow::Result<[f64; 2]> {
+                anyhow::ensure!(
+                    v.len() == 2 && v.iter().all(|x| x.is_finite()) && 0.0 <= v[0] && v[0] < v[1],
+                    "{flag}: give LO,HI in s with 0 <= LO < HI"
+                );
+                Ok([v[0], v[1]])
+            };
+            let bounds = squatjump::scene::SearchBounds {
+                ramp_s: pair(&lift_ramp_s, "--lift-ramp-s")?,
+                onset_s: pair(&lift_onset_s, "--lift-onset-s")?,
+            };
+            anyhow::ensure!(bounds.ramp_s[0] > 0.0, "--lift-ramp-s: ramps must be > 0");
+            anyhow::ensure!(
+                search.scene.load.is_none(),
+                "--load does not apply to `one-rep-max`: see --start-kg"
+            );
+            anyhow::ensure!(
+                angle_tol_deg >= 0.0 && height_tol_m >= 0.0,
+                "--angle-tol-deg and --height-tol-m must be >= 0"
+            );
+            let mut overrides = vec![Override::Set(format!("integration.end_s={end_s:?}"))];
+            overrides.extend(search.scene.overrides());
+            let sc = squatjump::load_scene(&search.scene.scene, &overrides)?;
+            let options = one_rep_max::OneRepMaxOptions {
+                search: search.options(0.2)?,
+                checkpoints: search.checkpoint_dirs(),
+                standing: squatjump::rollout::Standing {
+                    angle_tol_rad: angle_tol_deg.to_radians(),
+                    height_tol_m,
+                },
+                bounds,
+                start_kg,
+                step_kg,
+                resolution_kg,
+                max_kg,
+            };
+            let bar = progress(search.budget as u64, "evaluations");
+            let (report, lift) = one_rep_max::run(&sc, &options, &|load, n, best| {
+                bar.set_position(n as u64);
+                bar.set_message(format!("{load} kg, best {best:.3}"));
+            })?;
+            bar.finish_and_clear();
+            let json = serde_json::to_string_pretty(&report)?;
+            if let Some(path) = &search.out {
+                output::write_atomic(path, json.as_bytes())?;
+            }
+            if let (Some(path), Some(lift)) = (&csv, &lift) {
+                output::write_atomic(path, &output::record_csv(&lift.record)?)?;
+            }
+            if let (Some(path), Some(kg), Some(t)) =
+                (&search.write_scene, report.one_rep_max_kg, &report.timings)
+            {
+                let mut loaded = predict::with_load(&sc, kg);
+                loaded.search_bounds = options.bounds;
+                let vars = search::variables(&loaded, &Goal::Lift(options.standing), false);
+                let x: Vec<f64> = vars.iter().map(|v| t[&v.name]).collect();
+                let best = search::apply(&loaded, &vars, &x);
+                output::write_atomic(path, squatjump::scene::to_ron(&best)?.as_bytes())?;
+            }
+            if search.json {
+                println!("{json}");
+            } else {
+                print!("{}", output::predict::one_rep_max_text(&sc, &report));
+            }
+            if csv.is_some() && lift.is_none() {
+                eprintln!("note: no load was lifted, so no CSV was written");
+            }
         }
         Command::Run { scene, json, csv } => {
             let sc = squatjump::load_scene(&scene.scene, &scene.overrides())?;

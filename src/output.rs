@@ -9,6 +9,8 @@ use crate::error::{Error, Result};
 use crate::rollout::Sample;
 use crate::scene::{Joint, Scene};
 
+pub mod predict;
+
 /// The CSV columns, in order (SI units, rad).
 pub const CSV_COLUMNS: [&str; 26] = [
     "t",

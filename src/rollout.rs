@@ -11,7 +11,7 @@ use crate::engine::rapier::prelude::*;
 use crate::engine::{float, real, relative_angle, relative_cos_sin, to_d, DVec2};
 
 use crate::model::{JointAnchors, Model, World};
-use crate::scene::{Joint, Joints, ANKLE_LIMIT_RAD};
+use crate::scene::{Joint, Joints, Scene, ANKLE_LIMIT_RAD};
 
 /// One row of the record: the state at the end of a step, and the torques, activations and
 /// ground reaction that acted during it. SI units, rad.
@@ -60,6 +60,8 @@ pub enum Outcome {
     Fell,
     /// The state became non-finite or a velocity exploded.
     Diverged,
+    /// Reached standing without a flight phase ([`StopAt::Standing`] only).
+    Stood,
 }
 
 impl Outcome {
@@ -70,12 +72,13 @@ impl Outcome {
             Outcome::NoTakeoff => "no_takeoff",
             Outcome::Fell => "fell",
             Outcome::Diverged => "diverged",
+            Outcome::Stood => "stood",
         }
     }
 }
 
 /// When a rollout stops.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub enum StopAt {
     /// At toe-off (all a jump-height or toe-off-kinematics score needs).
     ToeOff,
@@ -83,6 +86,33 @@ pub enum StopAt {
     Landing,
     /// At the scene's end time, whatever happens.
     End,
+    /// A lift (docs/model.md §13): at standing ([`Outcome::Stood`]), at the first vertical GRF
+    /// below the toe-off threshold after the hold (a flight phase: [`Outcome::Jumped`], with
+    /// `toe_off` at that row), or at the end time ([`Outcome::NoTakeoff`]).
+    Standing(Standing),
+}
+
+/// What counts as standing at the end of a lift: hip and knee within `angle_tol_rad` of
+/// pi (upright), and the bar point (the barbell's centre, or the hip without a barbell) no
+/// lower than its height in upright standing (hip = knee = pi, ankle 0, sole flat) minus
+/// `height_tol_m`.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Standing {
+    /// Largest |pi - angle| of hip and knee that counts as upright, rad.
+    pub angle_tol_rad: f64,
+    /// Largest shortfall of the bar point below its standing height, m.
+    pub height_tol_m: f64,
+}
+
+impl Standing {
+    /// How far a posture is outside the standing tolerances: the root sum of squares of the
+    /// hip and knee excess over `angle_tol_rad` (in deg) and the bar-point shortfall beyond
+    /// `height_tol_m` (in cm). Zero exactly when the posture counts as standing.
+    pub fn deviation(&self, hip_rad: f64, knee_rad: f64, bar_shortfall_m: f64) -> f64 {
+        let angle = |a: f64| ((PI - a).abs() - self.angle_tol_rad).max(0.0).to_degrees();
+        let height = (bar_shortfall_m - self.height_tol_m).max(0.0) * 100.0;
+        (angle(hip_rad).powi(2) + angle(knee_rad).powi(2) + height.powi(2)).sqrt()
+    }
 }
 
 /// Which torques drive the joints.
@@ -187,6 +217,9 @@ pub struct Rollout<'m> {
     constraint: ConstraintErrors,
     slot_attached: bool,
     flight_range: [[f64; 2]; 3],
+    /// Height of the bar point in upright standing, in the world, m (`StopAt::Standing`).
+    standing_bar_y: f64,
+    closest_to_standing: Option<(usize, f64)>,
 }
 
 /// What a finished rollout produced.
@@ -214,6 +247,9 @@ pub struct RolloutResult {
     pub total_mass_kg: f64,
     /// Gravity, m/s^2.
     pub gravity_m_s2: f64,
+    /// `StopAt::Standing` only: the push-off row closest to standing and its
+    /// [`Standing::deviation`] (0 when the lift reached standing).
+    pub closest_to_standing: Option<(usize, f64)>,
 }
 
 impl<'m> Rollout<'m> {
@@ -248,10 +284,24 @@ impl<'m> Rollout<'m> {
             constraint: ConstraintErrors::default(),
             slot_attached: true,
             flight_range: [[0.0, 2.0 * PI], [0.0, 2.0 * PI], [-PI, PI]],
+            standing_bar_y: 0.0,
+            closest_to_standing: None,
         };
         r.kin = r.kinematics();
         r.start_com_y = r.kin.com[1];
+        if let StopAt::Standing(_) = options.stop {
+            r.standing_bar_y = r.bar_point_y() + standing_rise(&model.scene);
+        }
         r
+    }
+
+    /// Height of the bar point: the barbell's centre, or the hip joint without a barbell, m.
+    fn bar_point_y(&self) -> f64 {
+        let upper = &self.world.bodies[self.model.handles.upper_body];
+        match self.model.barbell_local {
+            Some(p) => float((upper.position() * p).y),
+            None => float(upper.translation().y),
+        }
     }
 
     /// Row of the record at toe-off, once it happened.
@@ -581,6 +631,12 @@ impl<'m> Rollout<'m> {
                 // plate around the threshold does not end the push-off).
                 if pushing && t0 >= scene.hold_s - 1e-12 {
                     if grf_y < scene.toe_off_threshold_n {
+                        if let StopAt::Standing(_) = self.options.stop {
+                            // A lift allows no flight phase: the first dip ends it.
+                            self.toe_off = Some(row);
+                            self.outcome = Some(Outcome::Jumped);
+                            return false;
+                        }
                         if self.toe_off_candidate.is_none() {
                             self.toe_off_candidate = Some(row);
                             if self.slot_attached {
@@ -591,6 +647,17 @@ impl<'m> Rollout<'m> {
                         }
                     } else {
                         self.toe_off_candidate = None;
+                    }
+                    if let StopAt::Standing(standing) = self.options.stop {
+                        let shortfall = self.standing_bar_y - self.bar_point_y();
+                        let d = standing.deviation(k.angle[0], k.angle[1], shortfall);
+                        if self.closest_to_standing.is_none_or(|(_, best)| d < best) {
+                            self.closest_to_standing = Some((row, d));
+                        }
+                        if d == 0.0 {
+                            self.outcome = Some(Outcome::Stood);
+                            return false;
+                        }
                     }
                 }
                 if let Some(c) = self.toe_off_candidate {
@@ -725,6 +792,7 @@ impl<'m> Rollout<'m> {
             hold_s: scene.hold_s,
             total_mass_kg: self.model.total_mass_kg,
             gravity_m_s2: scene.gravity_m_s2,
+            closest_to_standing: self.closest_to_standing,
         }
     }
 }
@@ -734,6 +802,17 @@ fn anchor_gap(b: &RigidBodySet, a: &JointAnchors) -> f64 {
     let p1 = to_d(b[a.body1].position() * a.anchor1);
     let p2 = to_d(b[a.body2].position() * a.anchor2);
     (p1 - p2).length()
+}
+
+/// How much higher the bar point (the barbell's centre, or the hip) is in upright standing
+/// (hip = knee = pi, ankle 0, sole flat: every segment vertical above the ankle) than in the
+/// scene's start posture, m.
+pub fn standing_rise(scene: &Scene) -> f64 {
+    let s = &scene.subject;
+    let d = scene.barbell.map_or(0.0, |b| b.distance_from_hip_m);
+    let upright = s.foot.ankle[1] + s.shanks.length_m + s.thighs.length_m + d;
+    let p = crate::model::start_pose(scene);
+    upright - (p.hip.y + d * p.phi_upper.sin())
 }
 
 /// Runs one rollout of a model.

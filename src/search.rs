@@ -23,6 +23,8 @@ use crate::model::Model;
 use crate::rollout::{simulate, Outcome, RolloutOptions, StopAt};
 use crate::scene::{Joint, Scene};
 
+pub mod lift;
+
 /// A quantity of the SPEC 10 matching score.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum ScoreTerm {
@@ -62,6 +64,8 @@ pub enum Goal {
     Match(Vec<ScoreTerm>),
     /// Maximise the jump height (SPEC 11), 0.10 m off for an anatomical-limit violation.
     Optimize,
+    /// Reach standing without a flight phase (docs/model.md §13): score [`lift::score`].
+    Lift(crate::rollout::Standing),
 }
 
 /// Which part of a generator's activation a variable sets.
@@ -97,7 +101,7 @@ pub struct Variable {
 /// the reference, onset 0), and with `initial_activation` the three initial levels.
 pub fn variables(scene: &Scene, goal: &Goal, initial_activation: bool) -> Vec<Variable> {
     let b = match goal {
-        Goal::Match(_) => scene.search_bounds,
+        Goal::Match(_) | Goal::Lift(_) => scene.search_bounds,
         Goal::Optimize => scene.optimize_bounds,
     };
     let var = |joint: Joint, part: Part, [lo, hi]: [f64; 2]| {
@@ -168,6 +172,9 @@ pub const FAILURE_SCORE: f64 = 1.0e4;
 /// the SPEC 10 score (deg, with velocities weighted by 50). Optimising: minus the jump height
 /// in cm, 10 cm worse for an anatomical-limit violation.
 pub fn score(scene: &Scene, vars: &[Variable], goal: &Goal, x: &[f64]) -> f64 {
+    if let Goal::Lift(standing) = goal {
+        return lift::score(&apply(scene, vars, x), *standing);
+    }
     let sc = apply(scene, vars, x);
     let result = simulate(
         &Model::build(&sc),
@@ -190,6 +197,7 @@ pub fn score(scene: &Scene, vars: &[Variable], goal: &Goal, x: &[f64]) -> f64 {
             };
             -(h - penalty) * 100.0
         }
+        Goal::Lift(_) => unreachable!("scored above"),
         Goal::Match(terms) => {
             let t = &scene.targets;
             let a = s.angles_toe_off_rad;

@@ -1,0 +1,278 @@
+//! The half-squat one-repetition maximum (docs/model.md §13): the heaviest extra load the
+//! model lifts from the scene's start posture to standing with no flight phase. Each load's
+//! activation timings are searched (minimising the distance from standing,
+//! [`crate::search::lift`]); the load is bracketed upwards or downwards from a start load
+//! in steps, then bisected to the resolution.
+
+use std::collections::BTreeMap;
+
+use serde::Serialize;
+
+use super::{check_load, load_options, named, with_load, Checkpoints};
+use crate::analysis::JointValues;
+use crate::error::{Error, Result};
+use crate::rollout::{standing_rise, Outcome, RolloutResult, Standing};
+use crate::scene::{Scene, SearchBounds};
+use crate::search::{self, lift, Goal, SearchOptions};
+
+/// How the one-repetition maximum is searched.
+#[derive(Debug, Clone)]
+pub struct OneRepMaxOptions {
+    /// Template of every load's search: method, budget, `stop_after` and threads; each load
+    /// derives its seed from `seed` ([`super::load_seed`]). Checkpoint and resume are ignored
+    /// (see `checkpoints`).
+    pub search: SearchOptions,
+    /// Per-load checkpoints in a directory.
+    pub checkpoints: Option<Checkpoints>,
+    /// What counts as standing.
+    pub standing: Standing,
+    /// Bounds of the lift's activation timings (they replace the scene's `search_bounds`):
+    /// a lift may use slower activations than a jump.
+    pub bounds: SearchBounds,
+    /// First load tried, kg.
+    pub start_kg: f64,
+    /// Bracketing step, kg.
+    pub step_kg: f64,
+    /// Bisect until the lifted and failed loads are this close, kg.
+    pub resolution_kg: f64,
+    /// Heaviest load tried, kg.
+    pub max_kg: f64,
+}
+
+/// One searched load.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Attempt {
+    /// Extra load, kg.
+    pub load_kg: f64,
+    /// Whether some timing set reached standing with no flight phase and no limit broken.
+    pub lifted: bool,
+    /// Best score: 0 when lifted, else the closest approach to standing ([`lift::score`]).
+    pub best_score: f64,
+    /// How the best run ended: "stood", "no_takeoff" (end time, not standing), "jumped" (a
+    /// flight phase), "fell", "diverged".
+    pub outcome: Outcome,
+    /// The best timings (s), by variable name.
+    pub timings: BTreeMap<String, f64>,
+    /// Joint angles at the end of the best run (at standing when lifted), rad.
+    pub final_angles_rad: Option<JointValues>,
+    /// Time at the end of the best run, s.
+    pub final_time_s: Option<f64>,
+    /// Evaluations allowed.
+    pub budget: usize,
+    /// Objective calls made (CMA-ES may stop before the budget once it has converged).
+    pub evaluations: usize,
+    /// Rollouts simulated.
+    pub rollouts: usize,
+    /// Seed of this load's search.
+    pub seed: u64,
+    /// Wall time of this load's search, s.
+    pub wall_s: f64,
+    /// Whether the search stopped early (`stop_after`): resume it.
+    pub interrupted: bool,
+}
+
+/// The result: `squatjump one-rep-max --json`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct OneRepMaxReport {
+    /// The heaviest load lifted, kg (`None` if none was).
+    pub one_rep_max_kg: Option<f64>,
+    /// Its timings (s).
+    pub timings: Option<BTreeMap<String, f64>>,
+    /// Joint angles at standing of its lift, rad.
+    pub final_angles_rad: Option<JointValues>,
+    /// The lightest load that failed, kg.
+    pub failed_kg: Option<f64>,
+    /// Every lifted load, in the order searched.
+    pub lifted: Vec<Attempt>,
+    /// Every failed load, in the order searched.
+    pub failed: Vec<Attempt>,
+    /// The standing tolerances.
+    pub standing: Standing,
+    /// Bounds of the lift's activation timings, s.
+    pub bounds: SearchBounds,
+    /// Rise of the bar point from the start posture to standing, m.
+    pub standing_rise_m: f64,
+    /// Search method.
+    pub method: &'static str,
+    /// The run's seed.
+    pub seed: u64,
+    /// What the bracket says (e.g. lifted up to the heaviest load tried).
+    pub messages: Vec<String>,
+    /// Whether a search stopped early: the bracket is unfinished.
+    pub interrupted: bool,
+    /// Wall time, s.
+    pub wall_s: f64,
+}
+
+/// Searches the timings of one load and replays the best lift.
+pub fn attempt(
+    scene: &Scene,
+    load_kg: f64,
+    options: &OneRepMaxOptions,
+    progress: &(dyn Fn(usize, f64) + Sync),
+) -> Result<(Attempt, RolloutResult)> {
+    check_load(load_kg)?;
+    let mut sc = with_load(scene, load_kg);
+    sc.search_bounds = options.bounds;
+    let goal = Goal::Lift(options.standing);
+    let vars = search::variables(&sc, &goal, false);
+    let o = load_options(
+        &options.search,
+        options.checkpoints.as_ref(),
+        load_kg,
+        options.search.threads,
+    )?;
+    let res = search::search(&sc, &vars, &goal, &o, progress)?;
+    let best = search::apply(&sc, &vars, &res.best_x);
+    let run = lift::simulate_lift(&best, options.standing);
+    let last = run.record.last();
+    Ok((
+        Attempt {
+            load_kg,
+            lifted: lift::lifted(&run),
+            best_score: res.best_score,
+            outcome: run.outcome,
+            timings: named(&vars, &res.best_x),
+            final_angles_rad: last.map(|s| s.angle.into()),
+            final_time_s: last.map(|s| s.t),
+            budget: o.budget,
+            evaluations: res.evaluations,
+            rollouts: res.rollouts,
+            seed: o.seed,
+            wall_s: res.wall_s,
+            interrupted: res.interrupted,
+        },
+        run,
+    ))
+}
+
+/// Brackets and bisects the load. `progress(load, evaluations, best score)` is called as
+/// each load's search goes. Returns the report and the rollout of the heaviest lift.
+pub fn run(
+    scene: &Scene,
+    options: &OneRepMaxOptions,
+    progress: &(dyn Fn(f64, usize, f64) + Sync),
+) -> Result<(OneRepMaxReport, Option<RolloutResult>)> {
+    let start = std::time::Instant::now();
+    let o = options;
+    check_load(o.start_kg)?;
+    check_load(o.max_kg)?;
+    if !(o.step_kg > 0.0 && o.resolution_kg > 0.0 && o.step_kg.is_finite()) {
+        return Err(Error::Output(
+            "the step and the resolution must be positive numbers of kg".into(),
+        ));
+    }
+    let mut lifted: Vec<(Attempt, RolloutResult)> = Vec::new();
+    let mut failed: Vec<Attempt> = Vec::new();
+    let mut messages = Vec::new();
+    let mut interrupted = false;
+    let try_load = |load: f64,
+                    lifted: &mut Vec<(Attempt, RolloutResult)>,
+                    failed: &mut Vec<Attempt>|
+     -> Result<Option<bool>> {
+        let (a, r) = attempt(scene, load, o, &|n, best| progress(load, n, best))?;
+        if a.interrupted {
+            failed.push(a);
+            return Ok(None);
+        }
+        let ok = a.lifted;
+        if ok {
+            lifted.push((a, r));
+        } else {
+            failed.push(a);
+        }
+        Ok(Some(ok))
+    };
+    let round = |x: f64| (x / o.resolution_kg).round() * o.resolution_kg;
+    let (mut lo, mut hi): (Option<f64>, Option<f64>) = (None, None);
+    'bracket: {
+        let Some(first) = try_load(o.start_kg, &mut lifted, &mut failed)? else {
+            interrupted = true;
+            break 'bracket;
+        };
+        if first {
+            lo = Some(o.start_kg);
+            loop {
+                let next = round(lo.unwrap_or(0.0) + o.step_kg);
+                if next > o.max_kg {
+                    messages.push(format!(
+                        "lifted {} kg; the next step exceeds the heaviest load tried ({} kg)",
+                        lo.unwrap_or(0.0),
+                        o.max_kg
+                    ));
+                    break 'bracket;
+                }
+                match try_load(next, &mut lifted, &mut failed)? {
+                    None => {
+                        interrupted = true;
+                        break 'bracket;
+                    }
+                    Some(true) => lo = Some(next),
+                    Some(false) => {
+                        hi = Some(next);
+                        break;
+                    }
+                }
+            }
+        } else {
+            hi = Some(o.start_kg);
+            loop {
+                let h = hi.unwrap_or(0.0);
+                if h <= 0.0 {
+                    messages.push("even 0 kg was not lifted".into());
+                    break 'bracket;
+                }
+                let next = round((h - o.step_kg).max(0.0));
+                match try_load(next, &mut lifted, &mut failed)? {
+                    None => {
+                        interrupted = true;
+                        break 'bracket;
+                    }
+                    Some(true) => {
+                        lo = Some(next);
+                        break;
+                    }
+                    Some(false) => hi = Some(next),
+                }
+            }
+        }
+        // Bisection between the lifted `lo` and the failed `hi`.
+        while let (Some(l), Some(h)) = (lo, hi) {
+            let steps = ((h - l) / o.resolution_kg).round() as i64;
+            if steps <= 1 {
+                break;
+            }
+            let mid = l + (steps / 2) as f64 * o.resolution_kg;
+            match try_load(mid, &mut lifted, &mut failed)? {
+                None => {
+                    interrupted = true;
+                    break;
+                }
+                Some(true) => lo = Some(mid),
+                Some(false) => hi = Some(mid),
+            }
+        }
+    }
+    let best = lifted
+        .iter()
+        .filter(|(a, _)| Some(a.load_kg) == lo)
+        .max_by(|a, b| a.0.load_kg.total_cmp(&b.0.load_kg))
+        .cloned();
+    let report = OneRepMaxReport {
+        one_rep_max_kg: best.as_ref().map(|(a, _)| a.load_kg),
+        timings: best.as_ref().map(|(a, _)| a.timings.clone()),
+        final_angles_rad: best.as_ref().and_then(|(a, _)| a.final_angles_rad),
+        failed_kg: hi,
+        standing: o.standing,
+        bounds: o.bounds,
+        standing_rise_m: standing_rise(&with_load(scene, o.start_kg)),
+        method: o.search.method.name(),
+        seed: o.search.seed,
+        messages,
+        interrupted,
+        wall_s: start.elapsed().as_secs_f64(),
+        lifted: lifted.iter().map(|(a, _)| a.clone()).collect(),
+        failed,
+    };
+    Ok((report, best.map(|(_, r)| r)))
+}

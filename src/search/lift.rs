@@ -1,0 +1,64 @@
+//! The lift objective of the one-repetition maximum (docs/model.md §13): how far a rollout of
+//! activation timings stays from standing, with no flight phase allowed.
+
+use crate::model::Model;
+use crate::rollout::{simulate, Outcome, RolloutOptions, RolloutResult, Standing, StopAt};
+use crate::scene::Scene;
+
+use super::FAILURE_SCORE;
+
+/// Added to the score of a lift that leaves the ground (a vertical GRF below the toe-off
+/// threshold after the hold), so that any flight scores worse than any grounded attempt.
+pub const FLIGHT_PENALTY: f64 = 100.0;
+
+/// Added to the score of a lift that breaks an anatomical limit (docs/model.md §8.7).
+pub const LIMIT_PENALTY: f64 = 50.0;
+
+/// The rollout of a lift: from the start posture until standing, a flight phase or the end
+/// time.
+pub fn simulate_lift(scene: &Scene, standing: Standing) -> RolloutResult {
+    simulate(
+        &Model::build(scene),
+        RolloutOptions {
+            stop: StopAt::Standing(standing),
+            ..RolloutOptions::default()
+        },
+    )
+}
+
+/// Whether a lift rollout counts as lifted: it stood, never left the ground and broke no
+/// anatomical limit.
+pub fn lifted(result: &RolloutResult) -> bool {
+    result.outcome == Outcome::Stood && result.limit_violations.is_empty()
+}
+
+/// Score of a lift rollout (lower is better; 0 exactly when [`lifted`]): the smallest
+/// [`Standing::deviation`] reached (deg for hip and knee beyond the tolerance, cm for the
+/// bar point's shortfall), plus [`FLIGHT_PENALTY`] for a flight phase and [`LIMIT_PENALTY`]
+/// for a broken limit; [`FAILURE_SCORE`] for a fall or a diverged run.
+pub fn score_result(result: &RolloutResult) -> f64 {
+    let closest = result.closest_to_standing.map(|(_, d)| d);
+    let base = match result.outcome {
+        Outcome::Stood => 0.0,
+        Outcome::NoTakeoff => closest.unwrap_or(FAILURE_SCORE),
+        Outcome::Jumped => FLIGHT_PENALTY + closest.unwrap_or(FAILURE_SCORE - FLIGHT_PENALTY),
+        Outcome::Fell | Outcome::Diverged => return FAILURE_SCORE,
+    };
+    let limits = if result.limit_violations.is_empty() {
+        0.0
+    } else {
+        LIMIT_PENALTY
+    };
+    let s = base + limits;
+    if s.is_finite() {
+        s.min(FAILURE_SCORE)
+    } else {
+        FAILURE_SCORE
+    }
+}
+
+/// Score of the lift of a scene (its activation timings as they are): [`score_result`] of
+/// [`simulate_lift`].
+pub fn score(scene: &Scene, standing: Standing) -> f64 {
+    score_result(&simulate_lift(scene, standing))
+}
