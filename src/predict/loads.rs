@@ -196,7 +196,7 @@ fn point(
         Outcome::Jumped if !upwards => (
             Outcome::NoTakeoff,
             Some(format!(
-                "the GRF fell below the threshold while the COM moved down at {:.3} m/s                  (the model sank under the load)",
+                "the GRF fell below the threshold while the COM moved down at {:.3} m/s (the model sank under the load)",
                 s.com_vy_toe_off_m_s.unwrap_or(f64::NAN)
             )),
         ),

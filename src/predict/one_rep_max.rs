@@ -53,6 +53,9 @@ pub struct Attempt {
     pub outcome: Outcome,
     /// The best timings (s), by variable name.
     pub timings: BTreeMap<String, f64>,
+    /// Anatomical limits the best run breaks ([`lift::limits_broken`]; a lift that breaks
+    /// one fails).
+    pub limit_violations: Vec<String>,
     /// Joint angles at the end of the best run (at standing when lifted), rad.
     pub final_angles_rad: Option<JointValues>,
     /// Time at the end of the best run, s.
@@ -104,11 +107,13 @@ pub struct OneRepMaxReport {
     pub wall_s: f64,
 }
 
-/// Searches the timings of one load and replays the best lift.
+/// Searches the timings of one load and replays the best lift. The search starts from
+/// `start` (timings by name, s) where given, else from the scene's timings.
 pub fn attempt(
     scene: &Scene,
     load_kg: f64,
     options: &OneRepMaxOptions,
+    start: Option<&BTreeMap<String, f64>>,
     progress: &(dyn Fn(usize, f64) + Sync),
 ) -> Result<(Attempt, RolloutResult)> {
     check_load(load_kg)?;
@@ -116,6 +121,15 @@ pub fn attempt(
     sc.search_bounds = options.bounds;
     let goal = Goal::Lift(options.standing);
     let vars = search::variables(&sc, &goal, false);
+    if let Some(start) = start {
+        let here = search::current(&sc, &vars);
+        let x: Vec<f64> = vars
+            .iter()
+            .zip(here)
+            .map(|(v, c)| start.get(&v.name).copied().unwrap_or(c))
+            .collect();
+        sc = search::apply(&sc, &vars, &x);
+    }
     let o = load_options(
         &options.search,
         options.checkpoints.as_ref(),
@@ -129,10 +143,11 @@ pub fn attempt(
     Ok((
         Attempt {
             load_kg,
-            lifted: lift::lifted(&run),
+            lifted: lift::lifted(&run, options.standing),
             best_score: res.best_score,
             outcome: run.outcome,
             timings: named(&vars, &res.best_x),
+            limit_violations: lift::limits_broken(&run, options.standing),
             final_angles_rad: last.map(|s| s.angle.into()),
             final_time_s: last.map(|s| s.t),
             budget: o.budget,
@@ -146,8 +161,11 @@ pub fn attempt(
     ))
 }
 
-/// Brackets and bisects the load. `progress(load, evaluations, best score)` is called as
-/// each load's search goes. Returns the report and the rollout of the heaviest lift.
+/// Brackets and bisects the load. Each load's search starts from the best timings found so
+/// far (the heaviest lift, or the failed attempt closest to standing; the scene's timings for
+/// the first load), so the attempts are a deterministic sequence. `progress(load,
+/// evaluations, best score)` is called as each load's search goes. Returns the report and
+/// the rollout of the heaviest lift.
 pub fn run(
     scene: &Scene,
     options: &OneRepMaxOptions,
@@ -170,7 +188,21 @@ pub fn run(
                     lifted: &mut Vec<(Attempt, RolloutResult)>,
                     failed: &mut Vec<Attempt>|
      -> Result<Option<bool>> {
-        let (a, r) = attempt(scene, load, o, &|n, best| progress(load, n, best))?;
+        // Warm start: the heaviest lift so far, else the failed attempt closest to standing.
+        let warm = lifted
+            .iter()
+            .map(|(a, _)| a)
+            .max_by(|a, b| a.load_kg.total_cmp(&b.load_kg))
+            .or_else(|| {
+                failed
+                    .iter()
+                    .filter(|a| !a.interrupted)
+                    .min_by(|a, b| a.best_score.total_cmp(&b.best_score))
+            })
+            .map(|a| a.timings.clone());
+        let (a, r) = attempt(scene, load, o, warm.as_ref(), &|n, best| {
+            progress(load, n, best)
+        })?;
         if a.interrupted {
             failed.push(a);
             return Ok(None);

@@ -123,15 +123,15 @@ pub fn fit(x: &[f64], y: &[f64]) -> Result<LinearFit, String> {
 mod tests {
     use super::*;
 
-    /// x = 0..4, y = (1, 3, 2, 5, 4), by hand: mean x 2, mean y 3, Sxx = 10, Sxy = 8, so
-    /// b1 = 0.8 and b0 = 3 - 0.8 * 2 = 1.4; fitted (1.4, 2.2, 3.0, 3.8, 4.6), residuals
-    /// (-0.4, 0.8, -1.0, 1.2, -0.6), SSE = 3.6, s^2 = 3.6 / 3 = 1.2, SST = 10 so R^2 = 0.64;
-    /// se_b1 = sqrt(1.2 / 10) = sqrt(0.12), se_b0 = sqrt(1.2 (1/5 + 4/10)) = sqrt(0.72);
-    /// cov(b0, b1) = -2 * 1.2 / 10 = -0.24. Zero at x0 = -1.4 / 0.8 = -1.75; delta method with
-    /// g = (-1/0.8, 1.4/0.64) = (-1.25, 2.1875): var = 1.5625 * 0.72 + 4.78515625 * 0.12
-    /// + 2 * (-1.25) * 2.1875 * (-0.24) = 1.125 + 0.57421875 + 1.3125 = 3.01171875.
-    /// t(0.975, 3) = 3.182446305283706, by bisection on the closed-form CDF of 3 degrees of
-    /// freedom, 1/2 + (t/sqrt3 / (1 + t^2/3) + atan(t/sqrt3)) / pi (tables: 3.182).
+    // x = 0..4, y = (1, 3, 2, 5, 4), by hand: mean x 2, mean y 3, Sxx = 10, Sxy = 8, so
+    // b1 = 0.8 and b0 = 3 - 0.8 * 2 = 1.4; fitted (1.4, 2.2, 3.0, 3.8, 4.6), residuals
+    // (-0.4, 0.8, -1.0, 1.2, -0.6), SSE = 3.6, s^2 = 3.6 / 3 = 1.2, SST = 10 so R^2 = 0.64;
+    // se_b1 = sqrt(1.2 / 10) = sqrt(0.12), se_b0 = sqrt(1.2 (1/5 + 4/10)) = sqrt(0.72);
+    // cov(b0, b1) = -2 * 1.2 / 10 = -0.24. Zero at x0 = -1.4 / 0.8 = -1.75; delta method with
+    // g = (-1/0.8, 1.4/0.64) = (-1.25, 2.1875): var = 1.5625 * 0.72 + 4.78515625 * 0.12
+    // + 2 * (-1.25) * 2.1875 * (-0.24) = 1.125 + 0.57421875 + 1.3125 = 3.01171875.
+    // t(0.975, 3) = 3.182446305283706, by bisection on the closed-form CDF of 3 degrees of
+    // freedom, 1/2 + (t/sqrt3 / (1 + t^2/3) + atan(t/sqrt3)) / pi (tables: 3.182).
     #[test]
     fn a_small_data_set_gives_the_hand_computed_answers() {
         let f = fit(&[0.0, 1.0, 2.0, 3.0, 4.0], &[1.0, 3.0, 2.0, 5.0, 4.0]).unwrap();
@@ -157,13 +157,13 @@ mod tests {
         close(f.se_zero_x.unwrap(), 3.01171875f64.sqrt(), "se zero x");
     }
 
-    /// A decreasing data set like a load study: x = (0, 10, 20, 30), y = (0.30, 0.26, 0.23,
-    /// 0.17). By hand: mean x 15, mean y 0.24, Sxx = 500, Sxy = -15*0.06 - 5*0.02 + 5*(-0.01)
-    /// + 15*(-0.07) = -0.9 - 0.1 - 0.05 - 1.05 = -2.1, b1 = -0.0042, b0 = 0.24 + 0.063 = 0.303;
-    /// residuals (-0.003, -0.001, 0.011, -0.007), SSE = 1.8e-4, s^2 = 9e-5, SST = 9e-3,
-    /// R^2 = 0.98; zero at 0.303 / 0.0042 = 72.142857142857...; t(0.975, 2) from the
-    /// closed-form CDF of 2 degrees of freedom, 1/2 + t / (2 sqrt(2 + t^2)) = 0.975:
-    /// t = sqrt(1.805 / 0.0975) = 4.302652729749464.
+    // A decreasing data set like a load study: x = (0, 10, 20, 30), y = (0.30, 0.26, 0.23,
+    // 0.17). By hand: mean x 15, mean y 0.24, Sxx = 500, Sxy = -15*0.06 - 5*0.02 + 5*(-0.01)
+    // + 15*(-0.07) = -0.9 - 0.1 - 0.05 - 1.05 = -2.1, b1 = -0.0042, b0 = 0.24 + 0.063 = 0.303;
+    // residuals (-0.003, -0.001, 0.011, -0.007), SSE = 1.8e-4, s^2 = 9e-5, SST = 9e-3,
+    // R^2 = 0.98; zero at 0.303 / 0.0042 = 72.142857142857...; t(0.975, 2) from the
+    // closed-form CDF of 2 degrees of freedom, 1/2 + t / (2 sqrt(2 + t^2)) = 0.975:
+    // t = sqrt(1.805 / 0.0975) = 4.302652729749464.
     #[test]
     fn a_decreasing_line_crosses_zero_where_it_should() {
         let f = fit(&[0.0, 10.0, 20.0, 30.0], &[0.30, 0.26, 0.23, 0.17]).unwrap();

@@ -1,6 +1,8 @@
 //! The lift objective of the one-repetition maximum (docs/model.md §13): how far a rollout of
 //! activation timings stays from standing, with no flight phase allowed.
 
+use std::f64::consts::PI;
+
 use crate::model::Model;
 use crate::rollout::{simulate, Outcome, RolloutOptions, RolloutResult, Standing, StopAt};
 use crate::scene::Scene;
@@ -26,17 +28,44 @@ pub fn simulate_lift(scene: &Scene, standing: Standing) -> RolloutResult {
     )
 }
 
+/// The anatomical limits (docs/model.md §8.7) a lift breaks. Hip and knee count as over
+/// 180 deg only beyond the standing tolerance (a lift stops once both are within it, so a
+/// joint that locks out first may pass 180 deg by up to the tolerance); the ankle limits
+/// are those of the rollout.
+pub fn limits_broken(result: &RolloutResult, standing: Standing) -> Vec<String> {
+    let over = |i: usize| {
+        result
+            .record
+            .iter()
+            .filter(|s| s.t > result.hold_s + 1e-12)
+            .any(|s| s.angle[i] > PI + standing.angle_tol_rad)
+    };
+    let mut v: Vec<String> = result
+        .limit_violations
+        .iter()
+        .filter(|l| l.starts_with("ankle"))
+        .cloned()
+        .collect();
+    let tol = standing.angle_tol_rad.to_degrees();
+    for (i, joint) in [(0, "hip"), (1, "knee")] {
+        if over(i) {
+            v.insert(0, format!("{joint} > 180 + {tol:.1} deg"));
+        }
+    }
+    v
+}
+
 /// Whether a lift rollout counts as lifted: it stood, never left the ground and broke no
-/// anatomical limit.
-pub fn lifted(result: &RolloutResult) -> bool {
-    result.outcome == Outcome::Stood && result.limit_violations.is_empty()
+/// anatomical limit ([`limits_broken`]).
+pub fn lifted(result: &RolloutResult, standing: Standing) -> bool {
+    result.outcome == Outcome::Stood && limits_broken(result, standing).is_empty()
 }
 
 /// Score of a lift rollout (lower is better; 0 exactly when [`lifted`]): the smallest
 /// [`Standing::deviation`] reached (deg for hip and knee beyond the tolerance, cm for the
 /// bar point's shortfall), plus [`FLIGHT_PENALTY`] for a flight phase and [`LIMIT_PENALTY`]
-/// for a broken limit; [`FAILURE_SCORE`] for a fall or a diverged run.
-pub fn score_result(result: &RolloutResult) -> f64 {
+/// for a broken limit ([`limits_broken`]); [`FAILURE_SCORE`] for a fall or a diverged run.
+pub fn score_result(result: &RolloutResult, standing: Standing) -> f64 {
     let closest = result.closest_to_standing.map(|(_, d)| d);
     let base = match result.outcome {
         Outcome::Stood => 0.0,
@@ -44,7 +73,7 @@ pub fn score_result(result: &RolloutResult) -> f64 {
         Outcome::Jumped => FLIGHT_PENALTY + closest.unwrap_or(FAILURE_SCORE - FLIGHT_PENALTY),
         Outcome::Fell | Outcome::Diverged => return FAILURE_SCORE,
     };
-    let limits = if result.limit_violations.is_empty() {
+    let limits = if limits_broken(result, standing).is_empty() {
         0.0
     } else {
         LIMIT_PENALTY
@@ -60,5 +89,5 @@ pub fn score_result(result: &RolloutResult) -> f64 {
 /// Score of the lift of a scene (its activation timings as they are): [`score_result`] of
 /// [`simulate_lift`].
 pub fn score(scene: &Scene, standing: Standing) -> f64 {
-    score_result(&simulate_lift(scene, standing))
+    score_result(&simulate_lift(scene, standing), standing)
 }

@@ -1,0 +1,230 @@
+//! Load predictions and the one-repetition maximum (docs/model.md §12, §13): the jump height
+//! falls with load, a load past the no-take-off load is reported and left out of the fit,
+//! studies are reproducible whatever the thread count, and the 1RM grows with strength and
+//! its lift really stands without leaving the ground.
+
+mod common;
+
+use std::f64::consts::PI;
+
+use common::scene;
+use squatjump::predict::loads::{self, LoadsOptions};
+use squatjump::predict::one_rep_max::{self, OneRepMaxOptions};
+use squatjump::rollout::{Rollout, Standing};
+use squatjump::scene::SearchBounds;
+use squatjump::search::{Method, SearchOptions};
+use squatjump::{Model, Outcome, RolloutOptions, Scene, StopAt};
+
+const CMA: Method = Method::Cmaes {
+    population: Some(24),
+    sigma: 0.3,
+};
+
+fn options(budget: usize, threads: usize) -> SearchOptions {
+    SearchOptions {
+        method: CMA,
+        seed: 1,
+        budget,
+        threads,
+        checkpoint: None,
+        resume: None,
+        stop_after: None,
+    }
+}
+
+/// The optimiser's tolerance at a budget of 200 CMA-ES evaluations per load: on SJbw without
+/// load it reaches 0.2530 m where 3000 evaluations reach 0.2555 m (README), 2.5 mm short;
+/// twice that is allowed between neighbouring loads.
+const OPTIMISER_TOLERANCE_M: f64 = 0.005;
+
+#[test]
+fn jump_height_falls_with_load_and_a_load_past_no_take_off_is_left_out() {
+    let sc = scene("sj_bw.ron", &[]);
+    let o = LoadsOptions {
+        search: options(200, 2),
+        checkpoints: None,
+    };
+    let r = loads::run(&sc, &[0.0, 20.0, 40.0, 300.0], &o, &|_| {}).unwrap();
+    let h: Vec<f64> = r.points[..3]
+        .iter()
+        .map(|p| p.jump_height_m.unwrap())
+        .collect();
+    println!("heights {h:?}, messages {:?}", r.messages);
+    for w in h.windows(2) {
+        assert!(
+            w[1] < w[0] + OPTIMISER_TOLERANCE_M,
+            "not lower with load: {h:?}"
+        );
+    }
+    // The fall is real, not within the tolerance: 20 kg costs centimetres.
+    assert!(h[0] - h[2] > 0.05, "{h:?}");
+    for p in &r.points[..3] {
+        assert_eq!(p.outcome, Outcome::Jumped);
+        assert!(
+            p.limit_violations.is_empty(),
+            "{} kg: {:?}",
+            p.load_kg,
+            p.limit_violations
+        );
+        assert!(p.in_fit);
+    }
+    // 300 kg (five times the body mass): no take-off, said so, and out of the fit.
+    let heavy = &r.points[3];
+    assert_eq!(heavy.outcome, Outcome::NoTakeoff, "{heavy:?}");
+    assert_eq!(heavy.jump_height_m, None);
+    assert!(!heavy.in_fit);
+    assert_eq!(r.no_takeoff_loads, vec![300.0]);
+    assert!(
+        r.messages
+            .iter()
+            .any(|m| m.contains("300 kg") && m.contains("no take-off")),
+        "{:?}",
+        r.messages
+    );
+    // The fit is over the three jumps: a line through them, checked against its own points.
+    assert_eq!(r.fit_loads_kg, vec![0.0, 20.0, 40.0]);
+    let (b0, b1) = (r.b0_m.unwrap(), r.b1_m_per_kg.unwrap());
+    for ((l, hi), res) in [0.0, 20.0, 40.0].iter().zip(&h).zip(&r.residuals_m) {
+        assert!((hi - (b0 + b1 * l) - res).abs() < 1e-12);
+    }
+    assert!(b1 < 0.0);
+    let z = r.zero_height_load_kg.unwrap();
+    assert!((b0 + b1 * z).abs() < 1e-12);
+    let [lo, hi] = r.zero_height_load_ci_kg.unwrap();
+    assert!(lo < z && z < hi);
+}
+
+#[test]
+fn a_load_study_is_the_same_on_one_and_two_threads() {
+    let sc = scene("sj_bw.ron", &[]);
+    let go = |threads| {
+        let o = LoadsOptions {
+            search: options(48, threads),
+            checkpoints: None,
+        };
+        loads::run(&sc, &[0.0, 30.0], &o, &|_| {}).unwrap()
+    };
+    let (one, two) = (go(1), go(2));
+    for (a, b) in one.points.iter().zip(&two.points) {
+        assert_eq!(a.timings, b.timings);
+        assert_eq!(
+            a.jump_height_m.map(f64::to_bits),
+            b.jump_height_m.map(f64::to_bits)
+        );
+        assert_eq!(a.seed, b.seed);
+    }
+    // Each load has its own seed.
+    assert_ne!(one.points[0].seed, one.points[1].seed);
+}
+
+/// Lift options: bracket from 60 kg in 10 kg steps, bisect to 1 kg.
+fn lift_options(budget: usize) -> OneRepMaxOptions {
+    OneRepMaxOptions {
+        search: options(budget, 2),
+        checkpoints: None,
+        standing: Standing {
+            angle_tol_rad: 5f64.to_radians(),
+            height_tol_m: 0.02,
+        },
+        bounds: SearchBounds {
+            ramp_s: [0.09, 1.5],
+            onset_s: [0.0, 0.8],
+        },
+        start_kg: 60.0,
+        step_kg: 10.0,
+        resolution_kg: 1.0,
+        max_kg: 400.0,
+    }
+}
+
+/// Height of the bar above the ankle in a posture (hip, knee, ankle; sole flat), from the
+/// segment lengths by trigonometry, m.
+fn bar_above_ankle(sc: &Scene, hip: f64, knee: f64, ankle: f64) -> f64 {
+    let s = &sc.subject;
+    let shank = ankle + PI / 2.0;
+    let thigh = PI + shank - knee;
+    let upper = hip - PI + thigh;
+    let d = sc.barbell.unwrap().distance_from_hip_m;
+    s.shanks.length_m * shank.sin() + s.thighs.length_m * thigh.sin() + d * upper.sin()
+}
+
+#[test]
+fn the_one_rep_max_grows_with_strength_and_its_lift_stands_without_flight() {
+    let budget = 150;
+    let o = lift_options(budget);
+    let base = scene("sj_50kg.ron", &common::sets(&["integration.end_s=3.0"]));
+    let strong = scene(
+        "sj_50kg.ron",
+        &common::sets(&[
+            "integration.end_s=3.0",
+            "subject.generators.strength=(hip: 1.5, knee: 1.5, ankle: 5.37)",
+        ]),
+    );
+    let (r, lift) = one_rep_max::run(&base, &o, &|_, _, _| {}).unwrap();
+    let (rs, _) = one_rep_max::run(&strong, &o, &|_, _, _| {}).unwrap();
+    let (m, ms) = (r.one_rep_max_kg.unwrap(), rs.one_rep_max_kg.unwrap());
+    println!(
+        "1RM {m} kg (failed {:?}), 1.5x stronger {ms} kg",
+        r.failed_kg
+    );
+    assert!(ms > m, "stronger {ms} kg vs {m} kg");
+    assert_eq!(r.failed_kg, Some(m + 1.0));
+    // Every failed load was searched with the same effort as the lifted ones.
+    for a in r.failed.iter().chain(&r.lifted) {
+        assert!(a.evaluations >= budget, "{a:?}");
+    }
+
+    // The reported lift, replayed step by step: the GRF never falls below the toe-off
+    // threshold after the hold, and the last row stands (hip and knee within 5 deg of
+    // 180 deg, the bar within 2 cm of its standing height).
+    let lift = lift.unwrap();
+    assert_eq!(lift.outcome, Outcome::Stood);
+    let loaded = squatjump::predict::with_load(&base, m);
+    let thr = loaded.toe_off_threshold_n;
+    for s in lift.record.iter().filter(|s| s.t > loaded.hold_s + 1e-9) {
+        assert!(s.grf_y >= thr, "GRF {} N at {} s", s.grf_y, s.t);
+    }
+    let last = lift.record.last().unwrap();
+    assert!((PI - last.angle[0]).abs() <= 5f64.to_radians() + 1e-12);
+    assert!((PI - last.angle[1]).abs() <= 5f64.to_radians() + 1e-12);
+    // The bar's height, read from the rapier world at the end of an independent replay of the
+    // best timings, against the standing height from the segment lengths.
+    let timed = {
+        let mut s = loaded.clone();
+        s.search_bounds = o.bounds;
+        let vars =
+            squatjump::search::variables(&s, &squatjump::search::Goal::Lift(o.standing), false);
+        let t = r.timings.as_ref().unwrap();
+        let x: Vec<f64> = vars.iter().map(|v| t[&v.name]).collect();
+        squatjump::search::apply(&s, &vars, &x)
+    };
+    let model = Model::build(&timed);
+    let bar = |ro: &Rollout| {
+        let ub = &ro.world.bodies[model.handles.upper_body];
+        (ub.position() * model.barbell_local.unwrap()).y
+    };
+    let mut ro = Rollout::new(
+        &model,
+        RolloutOptions {
+            stop: StopAt::End,
+            ..RolloutOptions::default()
+        },
+    );
+    let y0 = bar(&ro);
+    while ro.steps < lift.steps && ro.step() {}
+    assert_eq!(ro.record.last().unwrap(), last, "the replay is the lift");
+    let p = loaded.start_posture;
+    let rise_needed = (loaded.subject.shanks.length_m
+        + loaded.subject.thighs.length_m
+        + loaded.barbell.unwrap().distance_from_hip_m)
+        - bar_above_ankle(&loaded, p.hip, p.knee, p.ankle);
+    let rise = bar(&ro) - y0;
+    println!("bar rose {rise:.4} m of {rise_needed:.4} m");
+    assert!(rise >= rise_needed - 0.02, "{rise} < {rise_needed} - 0.02");
+
+    // Five kilograms more does not stand within the same search effort.
+    let (heavier, _) =
+        one_rep_max::attempt(&base, m + 5.0, &o, r.timings.as_ref(), &|_, _| {}).unwrap();
+    assert!(!heavier.lifted, "{heavier:?}");
+    assert!(heavier.evaluations >= budget);
+}
