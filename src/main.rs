@@ -606,14 +606,15 @@ fn run() -> anyhow::Result<()> {
             }
             if search.json {
                 println!("{json}");
+                // The human report lists these; beside JSON they go to stderr.
+                for m in &report.messages {
+                    eprintln!("note: {m}");
+                }
             } else {
                 print!(
                     "{}",
                     output::predict::loads_text(&sc, &report, options.search.threads)
                 );
-            }
-            for m in &report.messages {
-                eprintln!("note: {m}");
             }
         }
         Command::OneRepMax {

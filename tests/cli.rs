@@ -576,3 +576,175 @@ fn killing_a_search_leaves_a_valid_checkpoint_to_resume_from() {
     // A temporary file may remain only from the killed process, never a partial cp.json.
     assert!(leftovers.len() <= 1);
 }
+
+fn keys(v: &serde_json::Value) -> Vec<String> {
+    v.as_object().unwrap().keys().cloned().collect()
+}
+
+fn has_keys(v: &serde_json::Value, want: &[&str]) {
+    let k = keys(v);
+    for w in want {
+        assert!(k.iter().any(|x| x == w), "no key {w} in {k:?}");
+    }
+}
+
+#[test]
+fn loads_reports_the_documented_keys_and_resumes_per_load_checkpoints() {
+    let dir = scratch("loads_cli");
+    let bw = scene_path("sj_bw.ron");
+    let ck = dir.join("ck");
+    let base = [
+        "loads",
+        bw.to_str().unwrap(),
+        "--loads",
+        "0,20,30",
+        "--budget",
+        "48",
+        "--threads",
+        "2",
+        "--json",
+    ];
+    let whole = json(&base);
+    has_keys(
+        &whole,
+        &[
+            "points",
+            "b0_m",
+            "b1_m_per_kg",
+            "se_b0",
+            "se_b1",
+            "r2",
+            "zero_height_load_kg",
+            "zero_height_load_ci_kg",
+            "no_takeoff_loads",
+            "residuals_m",
+            "t_b1",
+        ],
+    );
+    let points = whole["points"].as_array().unwrap();
+    assert_eq!(points.len(), 3);
+    for p in points {
+        has_keys(
+            p,
+            &[
+                "load_kg",
+                "jump_height_m",
+                "timings",
+                "limit_violations",
+                "outcome",
+            ],
+        );
+        assert!(p["timings"]["knee_onset_s"].is_f64());
+    }
+    assert!(whole["b1_m_per_kg"].as_f64().unwrap() < 0.0);
+    assert_eq!(whole["zero_height_load_ci_kg"].as_array().unwrap().len(), 2);
+    // Interrupted after 24 evaluations per load, then resumed from the directory: the same
+    // study as the uninterrupted one.
+    let mut first = base.to_vec();
+    first.extend(["--checkpoint", ck.to_str().unwrap(), "--stop-after", "24"]);
+    let part = json(&first);
+    assert_eq!(part["interrupted"], true);
+    for l in ["0", "20", "30"] {
+        assert!(ck.join(format!("load_{l}kg.json")).exists(), "{l} kg");
+    }
+    let mut second = base.to_vec();
+    second.extend(["--resume", ck.to_str().unwrap()]);
+    let resumed = json(&second);
+    assert_eq!(resumed["interrupted"], false);
+    let pairs = whole["points"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(resumed["points"].as_array().unwrap());
+    for (w, r) in pairs {
+        // Everything but the wall time and the rollouts simulated (the resumed run answers
+        // from the checkpoints).
+        for k in [
+            "load_kg",
+            "jump_height_m",
+            "timings",
+            "limit_violations",
+            "outcome",
+            "best_score",
+            "seed",
+            "evaluations",
+        ] {
+            assert_eq!(w[k], r[k], "{k}");
+        }
+    }
+    assert_eq!(resumed["b1_m_per_kg"], whole["b1_m_per_kg"]);
+    // Bad loads are refused clearly.
+    fails_with(
+        &[
+            "loads",
+            bw.to_str().unwrap(),
+            "--loads",
+            "0,-5",
+            "--budget",
+            "8",
+        ],
+        &["-5", "load"],
+    );
+}
+
+#[test]
+fn one_rep_max_reports_the_documented_keys() {
+    let s50 = scene_path("sj_50kg.ron");
+    let v = json(&[
+        "one-rep-max",
+        s50.to_str().unwrap(),
+        "--budget",
+        "24",
+        "--start-kg",
+        "60",
+        "--step-kg",
+        "30",
+        "--threads",
+        "2",
+        "--json",
+    ]);
+    has_keys(
+        &v,
+        &[
+            "one_rep_max_kg",
+            "timings",
+            "final_angles_rad",
+            "lifted",
+            "failed",
+            "standing",
+            "bounds",
+        ],
+    );
+    let attempts: Vec<&serde_json::Value> = v["lifted"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .chain(v["failed"].as_array().unwrap())
+        .collect();
+    assert!(!attempts.is_empty());
+    for a in attempts {
+        has_keys(
+            a,
+            &[
+                "load_kg",
+                "lifted",
+                "budget",
+                "evaluations",
+                "outcome",
+                "timings",
+            ],
+        );
+        assert_eq!(a["budget"], 24);
+        assert!(a["evaluations"].as_u64().unwrap() >= 24);
+    }
+    assert_eq!(v["failed"][0]["load_kg"], 60.0);
+    fails_with(
+        &[
+            "one-rep-max",
+            s50.to_str().unwrap(),
+            "--lift-ramp-s",
+            "0.5,0.2",
+        ],
+        &["--lift-ramp-s"],
+    );
+}
