@@ -37,12 +37,21 @@ fn count() -> usize {
 #[test]
 fn our_per_step_code_allocates_nothing() {
     // One test function only: the counter is global to the process.
-    for name in common::SHIPPED {
+    // Jumps to landing, and lifts (which also track the distance from standing every step).
+    let lift = StopAt::Standing(squatjump::rollout::Standing {
+        angle_tol_rad: 0.087,
+        height_tol_m: 0.02,
+    });
+    for (name, stop) in common::SHIPPED
+        .iter()
+        .map(|n| (*n, StopAt::Landing))
+        .chain([("sj_50kg.ron", lift)])
+    {
         let model = Model::build(&common::scene(name, &[]));
         let mut r = Rollout::new(
             &model,
             RolloutOptions {
-                stop: StopAt::Landing,
+                stop,
                 ..RolloutOptions::default()
             },
         );
@@ -75,7 +84,7 @@ fn our_per_step_code_allocates_nothing() {
             }
         }
         println!(
-            "{name}: {steps} steps; squatjump's own code {ours} allocations; rapier: {:.2} per \
+            "{name} ({stop:?}): {steps} steps; squatjump's own code {ours} allocations; rapier: {:.2} per \
              step in its pipeline step, {:.2} per step recording the bodies we put torques on, \
              {toe_off_event} at toe-off",
             rapier as f64 / steps as f64,
