@@ -738,6 +738,46 @@ fn one_rep_max_reports_the_documented_keys() {
         assert!(a["evaluations"].as_u64().unwrap() >= 24);
     }
     assert_eq!(v["failed"][0]["load_kg"], 60.0);
+    // Interrupted in its first load, then resumed from the checkpoint directory: the same
+    // attempts as the uninterrupted run.
+    let dir = scratch("one_rep_max_cli");
+    let ck = dir.join("ck");
+    let base = [
+        "one-rep-max",
+        s50.to_str().unwrap(),
+        "--budget",
+        "24",
+        "--start-kg",
+        "60",
+        "--step-kg",
+        "30",
+        "--threads",
+        "2",
+        "--json",
+    ];
+    let mut first = base.to_vec();
+    first.extend(["--checkpoint", ck.to_str().unwrap(), "--stop-after", "12"]);
+    let part = json(&first);
+    assert_eq!(part["interrupted"], true);
+    assert!(ck.join("load_60kg.json").exists());
+    let mut second = base.to_vec();
+    second.extend(["--resume", ck.to_str().unwrap()]);
+    let resumed = json(&second);
+    assert_eq!(resumed["interrupted"], false);
+    let strip = |v: &serde_json::Value| -> Vec<serde_json::Value> {
+        let mut all: Vec<serde_json::Value> = Vec::new();
+        for list in ["lifted", "failed"] {
+            for a in v[list].as_array().unwrap() {
+                let mut a = a.clone();
+                a["wall_s"] = serde_json::Value::Null;
+                a["rollouts"] = serde_json::Value::Null;
+                all.push(a);
+            }
+        }
+        all
+    };
+    assert_eq!(strip(&resumed), strip(&v));
+    assert_eq!(resumed["one_rep_max_kg"], v["one_rep_max_kg"]);
     fails_with(
         &[
             "one-rep-max",
