@@ -163,9 +163,7 @@ pub fn run(
             })
             .collect::<Result<Vec<LoadPoint>>>()
     })?;
-    let mut r = report_of(points, &options.search);
-    r.activation_clock = scene.activation.clock.name();
-    r.hold_s = scene.hold_s;
+    let mut r = report_of(scene, points, &options.search);
     r.wall_s = start.elapsed().as_secs_f64();
     Ok(r)
 }
@@ -219,8 +217,9 @@ fn point(
     })
 }
 
-/// The report of a set of points: the fit over those `in_fit`, and messages for the rest.
-pub fn report_of(points: Vec<LoadPoint>, search: &SearchOptions) -> LoadsReport {
+/// The report of a set of points of a scene: the fit over those `in_fit`, and messages for
+/// the rest (`wall_s` is left at 0).
+pub fn report_of(scene: &Scene, points: Vec<LoadPoint>, search: &SearchOptions) -> LoadsReport {
     let mut messages = Vec::new();
     let mut no_takeoff_loads = Vec::new();
     for p in &points {
@@ -285,8 +284,8 @@ pub fn report_of(points: Vec<LoadPoint>, search: &SearchOptions) -> LoadsReport 
         method: search.method.name(),
         seed: search.seed,
         budget: search.budget,
-        activation_clock: "start",
-        hold_s: 0.0,
+        activation_clock: scene.activation.clock.name(),
+        hold_s: scene.hold_s,
         interrupted: points.iter().any(|p| p.interrupted),
         wall_s: 0.0,
         points,
