@@ -11,7 +11,7 @@ use crate::engine::rapier::prelude::*;
 use crate::engine::{float, real, relative_angle, relative_cos_sin, to_d, DVec2};
 
 use crate::model::{JointAnchors, Model, World};
-use crate::scene::{Joint, Joints, Scene, ANKLE_LIMIT_RAD};
+use crate::scene::{ActivationClock, Joint, Joints, Scene, ANKLE_LIMIT_RAD};
 
 /// One row of the record: the state at the end of a step, and the torques, activations and
 /// ground reaction that acted during it. SI units, rad.
@@ -45,6 +45,24 @@ pub struct Sample {
     pub global_power: f64,
     /// Centre of pressure on the plate (x), m; `None` when nothing presses on it.
     pub cop_x: Option<f64>,
+}
+
+/// Most toe links a [`Pose`] holds (the scene allows 1 to 20).
+pub const MAX_TOE_LINKS: usize = 20;
+
+/// Where the model's bodies are at the end of a step, for drawing it: each body's frame
+/// origin (x, y, m) and rotation (rad) as `[x, y, angle]`, in f32 (plenty for a figure).
+/// Recorded only on request ([`Rollout::record_poses`]), in a buffer allocated up front.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pose {
+    /// Foot, shanks, thighs and upper body (frames as in [`crate::model`]).
+    pub segments: [[f32; 3]; 4],
+    /// Toe links, ball to tip; the first `toe_links` are used.
+    pub toe: [[f32; 3]; MAX_TOE_LINKS],
+    /// Number of toe links.
+    pub toe_links: u8,
+    /// Height of the force plate's top, m (0 unless the plate is compliant).
+    pub plate_top_y: f32,
 }
 
 /// How a rollout ended.
@@ -207,6 +225,9 @@ pub struct Rollout<'m> {
     pub t: f64,
     /// The record, one row per step.
     pub record: Vec<Sample>,
+    /// Body poses, one per row of the record, when [`Rollout::record_poses`] asked for them
+    /// (empty otherwise).
+    pub poses: Vec<Pose>,
     kin: Kinematics,
     start_com_y: f64,
     toe_off: Option<usize>,
@@ -229,6 +250,8 @@ pub struct RolloutResult {
     pub outcome: Outcome,
     /// The per-step record.
     pub record: Vec<Sample>,
+    /// Body poses, one per row of `record`, if they were recorded (else empty).
+    pub poses: Vec<Pose>,
     /// Index in `record` of the toe-off row.
     pub toe_off: Option<usize>,
     /// Index in `record` of the landing row.
@@ -243,6 +266,8 @@ pub struct RolloutResult {
     pub dt: f64,
     /// Start of the push-off (end of the hold), s.
     pub hold_s: f64,
+    /// Origin of the activation clock the run used.
+    pub activation_clock: ActivationClock,
     /// Total mass, kg.
     pub total_mass_kg: f64,
     /// Gravity, m/s^2.
@@ -264,6 +289,7 @@ impl<'m> Rollout<'m> {
             steps: 0,
             t: 0.0,
             record: Vec::with_capacity(model.max_steps + 1),
+            poses: Vec::new(),
             kin: Kinematics {
                 angle: [0.0; 3],
                 omega: [0.0; 3],
@@ -304,9 +330,65 @@ impl<'m> Rollout<'m> {
         }
     }
 
+    /// Also record the body poses at every step (for drawing the model), into a buffer
+    /// allocated here for the whole rollout, so that the steps still allocate nothing.
+    pub fn record_poses(mut self) -> Self {
+        self.poses = Vec::with_capacity(self.model.max_steps + 1);
+        self
+    }
+
+    /// The poses of the model's bodies now.
+    fn pose(&self) -> Pose {
+        let h = &self.model.handles;
+        let b = &self.world.bodies;
+        let frame = |handle: RigidBodyHandle| {
+            let rb = &b[handle];
+            let (p, r) = (rb.translation(), rb.rotation());
+            [
+                float(p.x) as f32,
+                float(p.y) as f32,
+                float(r.sin()).atan2(float(r.cos())) as f32,
+            ]
+        };
+        let mut toe = [[0.0f32; 3]; MAX_TOE_LINKS];
+        for (slot, &link) in toe.iter_mut().zip(&h.toe) {
+            *slot = frame(link);
+        }
+        let plate_top_y = h.plate.map_or(0.0, |p| float(b[p].translation().y) as f32);
+        Pose {
+            segments: [
+                frame(h.foot),
+                frame(h.shanks),
+                frame(h.thighs),
+                frame(h.upper_body),
+            ],
+            toe,
+            toe_links: h.toe.len().min(MAX_TOE_LINKS) as u8,
+            plate_top_y,
+        }
+    }
+
     /// Row of the record at toe-off, once it happened.
     pub fn toe_off_row(&self) -> Option<usize> {
         self.toe_off
+    }
+
+    /// The latest row of the record: the state at the end of the last step, with the
+    /// torques, activations and ground reaction that acted during it (`None` before the
+    /// first step).
+    pub fn latest(&self) -> Option<&Sample> {
+        self.record.last()
+    }
+
+    /// The toe-off row (docs/model.md §8.3), once toe-off is detected and confirmed: its
+    /// time, s, and its COM velocity, m/s, give the jump height v² / (2 g).
+    pub fn toe_off(&self) -> Option<&Sample> {
+        self.toe_off.map(|i| &self.record[i])
+    }
+
+    /// How the rollout ended, or `None` while it still runs.
+    pub fn outcome(&self) -> Option<Outcome> {
+        self.outcome
     }
 
     /// Angular momentum of the model (body and barbell) about its centre of mass, kg m^2/s,
@@ -614,6 +696,10 @@ impl<'m> Rollout<'m> {
             global_power: grf_y * k.com_v[1],
             cop_x,
         });
+        if self.poses.capacity() > self.poses.len() {
+            let pose = self.pose();
+            self.poses.push(pose);
+        }
         let row = self.record.len() - 1;
         let pushing = self.t >= scene.hold_s - 1e-12;
         match self.toe_off {
@@ -783,6 +869,7 @@ impl<'m> Rollout<'m> {
                 Outcome::NoTakeoff
             }),
             record: self.record,
+            poses: self.poses,
             toe_off: self.toe_off,
             landing: self.landing,
             limit_violations,
@@ -790,6 +877,7 @@ impl<'m> Rollout<'m> {
             steps: self.steps,
             dt: scene.integration.dt_s,
             hold_s: scene.hold_s,
+            activation_clock: scene.activation.clock,
             total_mass_kg: self.model.total_mass_kg,
             gravity_m_s2: scene.gravity_m_s2,
             closest_to_standing: self.closest_to_standing,
@@ -813,6 +901,11 @@ pub fn standing_rise(scene: &Scene) -> f64 {
     let upright = s.foot.ankle[1] + s.shanks.length_m + s.thighs.length_m + d;
     let p = crate::model::start_pose(scene);
     upright - (p.hip.y + d * p.phi_upper.sin())
+}
+
+/// Runs one rollout of a model, recording the body poses as well (for drawing it).
+pub fn simulate_with_poses(model: &Model, options: RolloutOptions) -> RolloutResult {
+    Rollout::new(model, options).record_poses().run()
 }
 
 /// Runs one rollout of a model.

@@ -413,6 +413,88 @@ pub struct Targets {
     pub peak_omega_deg_s: Option<Joints<f64>>,
 }
 
+/// A quantity of the matching score (docs/model.md §10): a toe-off value or a push-off
+/// figure of the simulated jump, compared with the athlete's.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum ScoreTerm {
+    /// Hip angle at toe-off (deg).
+    HipAngle,
+    /// Knee angle at toe-off (deg).
+    KneeAngle,
+    /// Ankle angle at toe-off (deg).
+    AnkleAngle,
+    /// Hip vertical velocity at toe-off (m/s, weight 50).
+    HipVy,
+    /// System COM vertical velocity at toe-off (m/s, weight 50).
+    ComVy,
+    /// Barbell vertical velocity at toe-off (m/s, weight 50).
+    BarbellVy,
+    /// Peak vertical GRF over the push-off (N, scaled by `match_scales.peak_grf_n`).
+    PeakGrf,
+    /// Time of the peak vertical GRF before toe-off (s, scaled by
+    /// `match_scales.peak_grf_time_s`).
+    PeakGrfTime,
+    /// Propulsive time, end of the hold to toe-off (s, scaled by
+    /// `match_scales.propulsive_time_s`).
+    PropulsiveTime,
+}
+
+impl ScoreTerm {
+    /// Every term, in the order of [`ScoreTerm::name`]'s list.
+    pub const ALL: [ScoreTerm; 9] = [
+        ScoreTerm::HipAngle,
+        ScoreTerm::KneeAngle,
+        ScoreTerm::AnkleAngle,
+        ScoreTerm::HipVy,
+        ScoreTerm::ComVy,
+        ScoreTerm::BarbellVy,
+        ScoreTerm::PeakGrf,
+        ScoreTerm::PeakGrfTime,
+        ScoreTerm::PropulsiveTime,
+    ];
+
+    /// The command-line name (`hip_angle`, `com_vy`, `peak_grf`, ...).
+    pub fn name(self) -> &'static str {
+        match self {
+            ScoreTerm::HipAngle => "hip_angle",
+            ScoreTerm::KneeAngle => "knee_angle",
+            ScoreTerm::AnkleAngle => "ankle_angle",
+            ScoreTerm::HipVy => "hip_vy",
+            ScoreTerm::ComVy => "com_vy",
+            ScoreTerm::BarbellVy => "barbell_vy",
+            ScoreTerm::PeakGrf => "peak_grf",
+            ScoreTerm::PeakGrfTime => "peak_grf_time",
+            ScoreTerm::PropulsiveTime => "propulsive_time",
+        }
+    }
+
+    /// Parses a command-line name.
+    pub fn parse(name: &str) -> Option<ScoreTerm> {
+        ScoreTerm::ALL.into_iter().find(|t| t.name() == name.trim())
+    }
+
+    /// The toe-off terms of the original scores (angles and velocities at toe-off).
+    pub fn is_toe_off(self) -> bool {
+        !matches!(
+            self,
+            ScoreTerm::PeakGrf | ScoreTerm::PeakGrfTime | ScoreTerm::PropulsiveTime
+        )
+    }
+}
+
+/// How the push-off terms of the matching score are scaled (docs/model.md §10): a difference
+/// of one scale counts like 10 deg of a toe-off angle.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MatchScales {
+    /// Peak vertical GRF, N.
+    pub peak_grf_n: f64,
+    /// Time of the peak GRF before toe-off, s.
+    pub peak_grf_time_s: f64,
+    /// Propulsive time, s.
+    pub propulsive_time_s: f64,
+}
+
 /// A scene, generic in how its subject is held: [`SceneFile`] as written on disk (a subject
 /// source), [`Scene`] once loaded (the subject itself).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -455,8 +537,10 @@ pub struct SceneOf<S> {
     pub search_bounds: SearchBounds,
     /// Bounds of the activation timings for the jump-height optimisation (SPEC 11).
     pub optimize_bounds: SearchBounds,
-    /// The toe-off quantities the matching score compares (SPEC 10).
-    pub match_score: Vec<crate::search::ScoreTerm>,
+    /// The quantities the matching score compares (docs/model.md §10).
+    pub match_score: Vec<ScoreTerm>,
+    /// Scales of the push-off score terms (docs/model.md §10).
+    pub match_scales: MatchScales,
     /// A measured vertical GRF curve (CSV with columns `t`, s relative to toe-off, and
     /// `grf_y`, N), relative to the scene file; once loaded, the resolved path.
     pub measured_grf: Option<String>,
@@ -494,6 +578,8 @@ impl Scene {
 /// A command-line change to a loaded scene.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Override {
+    /// `--subject`: replace the scene's subject by the one in this subject file.
+    Subject(PathBuf),
     /// `--dt`: the time step, s.
     Dt(f64),
     /// `--model`: the torque model.
@@ -504,6 +590,21 @@ pub enum Override {
     Contact(String),
     /// `--set PATH=VALUE`: a dotted path into the scene and a RON value.
     Set(String),
+}
+
+impl std::fmt::Display for Override {
+    /// The override as written on the command line, e.g. `--set integration.dt_s=0.001`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Override::Subject(path) => write!(f, "--subject {}", path.display()),
+            Override::Dt(dt) => write!(f, "--dt {dt}"),
+            Override::Model(TorqueModel::A) => write!(f, "--model a"),
+            Override::Model(TorqueModel::B) => write!(f, "--model b"),
+            Override::Load(kg) => write!(f, "--load {kg}"),
+            Override::Contact(name) => write!(f, "--contact {name}"),
+            Override::Set(expr) => write!(f, "--set {expr}"),
+        }
+    }
 }
 
 /// Default position of a barbell on the upper-body axis when `--load` adds one to a scene
@@ -522,8 +623,17 @@ fn parse<T: serde::de::DeserializeOwned>(path: &Path, text: &str) -> Result<T> {
         path: path.to_path_buf(),
         line: e.span.start.line,
         col: e.span.start.col,
-        message: e.code.to_string(),
+        message: plain_ron_message(&e.code.to_string()),
     })
+}
+
+/// RON's message in the words of the file format: no internal type names.
+fn plain_ron_message(message: &str) -> String {
+    message
+        .replace("Unexpected missing field named", "missing field")
+        .replace("Unexpected field named", "unknown field")
+        .replace("Unexpected variant named", "unknown variant")
+        .replace("in `SceneOf`", "in the scene")
 }
 
 /// Parses a scene from RON text; `path` names it in errors and anchors a subject file.
@@ -533,7 +643,11 @@ pub fn parse_scene(path: &Path, text: &str, overrides: &[Override]) -> Result<Sc
         SubjectSource::Inline(s) => (*s, path.to_path_buf()),
         SubjectSource::File(rel) => {
             let p = path.parent().unwrap_or(Path::new(".")).join(rel);
-            let text = read(&p)?;
+            let text = std::fs::read_to_string(&p).map_err(|e| Error::Invalid {
+                path: path.to_path_buf(),
+                field: "subject".into(),
+                message: format!("cannot read the subject file `{}`: {e}", p.display()),
+            })?;
             let s: Subject = parse(&p, &text)?;
             (s, p)
         }
@@ -563,6 +677,7 @@ pub fn parse_scene(path: &Path, text: &str, overrides: &[Override]) -> Result<Sc
         search_bounds: file.search_bounds,
         optimize_bounds: file.optimize_bounds,
         match_score: file.match_score,
+        match_scales: file.match_scales,
         measured_grf: file
             .measured_grf
             .map(|rel| scene_dir(path).join(rel).to_string_lossy().into_owned()),
@@ -574,17 +689,30 @@ pub fn parse_scene(path: &Path, text: &str, overrides: &[Override]) -> Result<Sc
         field,
         message,
     })?;
-    if overrides.is_empty() {
-        return Ok(scene);
-    }
+    // Validate after each override, so that an impossible value names the override that set it.
     for o in overrides {
         apply_override(&mut scene, o)?;
+        validate_subject(&scene.subject)
+            .map_err(|(field, message)| (format!("subject.{field}"), message))
+            .and_then(|()| validate(&scene))
+            .map_err(|(field, message)| Error::Override {
+                what: o.to_string(),
+                message: format!("{field}: {message}"),
+            })?;
     }
-    validate(&scene).map_err(|(field, message)| Error::Override {
-        what: format!("{} (after overrides)", path.display()),
-        message: format!("{field}: {message}"),
-    })?;
     Ok(scene)
+}
+
+/// Reads and validates a subject file (errors name the file and the field).
+pub fn load_subject(path: &Path) -> Result<Subject> {
+    let text = read(path)?;
+    let s: Subject = parse(path, &text)?;
+    validate_subject(&s).map_err(|(field, message)| Error::Invalid {
+        path: path.to_path_buf(),
+        field,
+        message,
+    })?;
+    Ok(s)
 }
 
 /// Reads, merges, overrides and validates a scene file.
@@ -656,6 +784,7 @@ pub fn load_measured_grf(scene: &Scene) -> Result<Option<GrfCurve>> {
 
 fn apply_override(scene: &mut Scene, o: &Override) -> Result<()> {
     match o {
+        Override::Subject(path) => scene.subject = load_subject(path)?,
         Override::Dt(dt) => scene.integration.dt_s = *dt,
         Override::Model(m) => scene.torque_model = *m,
         Override::Load(kg) => {
@@ -749,7 +878,11 @@ fn ron_value_to_json(text: &str) -> std::result::Result<serde_json::Value, Strin
     let bare_word = text.chars().next().is_some_and(|c| c.is_ascii_lowercase())
         && text.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
     if bare_word && text != "true" && text != "false" {
-        return Err("not a RON value (a string needs double quotes, a number digits)".into());
+        return Err(
+            "not a RON value (a number needs digits, a string double quotes, an enum \
+                    variant its capitalised name, e.g. `Release`)"
+                .into(),
+        );
     }
     if is_ident(text) && text != "None" {
         return Ok(serde_json::Value::String(text.to_string()));
@@ -1074,6 +1207,10 @@ pub fn validate(s: &Scene) -> std::result::Result<(), Invalid> {
             in_range(&field, hi, lo, 10.0)?;
         }
     }
+    let m = &s.match_scales;
+    finite_positive("match_scales.peak_grf_n", m.peak_grf_n)?;
+    finite_positive("match_scales.peak_grf_time_s", m.peak_grf_time_s)?;
+    finite_positive("match_scales.propulsive_time_s", m.propulsive_time_s)?;
     let t = &s.targets;
     for (name, v) in [
         ("targets.com_vy_m_s", t.com_vy_m_s),
@@ -1138,6 +1275,7 @@ pub fn to_ron(scene: &Scene) -> Result<String> {
         search_bounds: scene.search_bounds,
         optimize_bounds: scene.optimize_bounds,
         match_score: scene.match_score.clone(),
+        match_scales: scene.match_scales,
         measured_grf: scene.measured_grf.clone(),
         targets: scene.targets,
     };

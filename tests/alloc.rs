@@ -37,15 +37,17 @@ fn count() -> usize {
 #[test]
 fn our_per_step_code_allocates_nothing() {
     // One test function only: the counter is global to the process.
-    // Jumps to landing, and lifts (which also track the distance from standing every step).
+    // Each scene with and without the body poses a report draws (their buffer is allocated
+    // before the first step), and a lift (which also tracks the distance from standing every
+    // step).
     let lift = StopAt::Standing(squatjump::rollout::Standing {
         angle_tol_rad: 0.087,
         height_tol_m: 0.02,
     });
-    for (name, stop) in common::SHIPPED
-        .iter()
-        .map(|n| (*n, StopAt::Landing))
-        .chain([("sj_50kg.ron", lift)])
+    for (name, poses, stop) in common::SHIPPED
+        .into_iter()
+        .flat_map(|n| [(n, false, StopAt::Landing), (n, true, StopAt::Landing)])
+        .chain([("sj_50kg.ron", false, lift)])
     {
         let model = Model::build(&common::scene(name, &[]));
         let mut r = Rollout::new(
@@ -55,6 +57,9 @@ fn our_per_step_code_allocates_nothing() {
                 ..RolloutOptions::default()
             },
         );
+        if poses {
+            r = r.record_poses();
+        }
         let (mut ours, mut apply, mut rapier, mut steps) = (0usize, 0usize, 0usize, 0usize);
         let mut toe_off_event = 0usize;
         loop {
@@ -83,8 +88,10 @@ fn our_per_step_code_allocates_nothing() {
                 break;
             }
         }
+        let expected_poses = if poses { r.record.len() } else { 0 };
+        assert_eq!(r.poses.len(), expected_poses, "{name}: one pose per row");
         println!(
-            "{name} ({stop:?}): {steps} steps; squatjump's own code {ours} allocations; rapier: {:.2} per \
+            "{name} (poses {poses}, {stop:?}): {steps} steps; squatjump's own code {ours} allocations; rapier: {:.2} per \
              step in its pipeline step, {:.2} per step recording the bodies we put torques on, \
              {toe_off_event} at toe-off",
             rapier as f64 / steps as f64,

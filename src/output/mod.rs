@@ -1,5 +1,12 @@
 //! Outputs: the per-step CSV record, the JSON summary and the human summary beside the
 //! athlete's measured values. Files are written atomically (temporary file, then rename).
+//! The submodules draw the plots, write the HTML report and the OpenSim storage file.
+
+pub mod charts;
+pub mod figure;
+pub mod plots;
+pub mod report;
+pub mod sto;
 
 use std::io::Write;
 use std::path::Path;
@@ -72,6 +79,76 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     result.map_err(io)
 }
 
+/// The JSON written beside a CSV record: `{"scene": <the scene, subject inline>,
+/// "activation_clock", "hold_s", "summary": <the run summary>}`, so that the CSV's numbers
+/// can always be traced to the settings that made them.
+pub fn run_settings_json(scene: &Scene, summary: &RunSummary) -> Result<Vec<u8>> {
+    let v = serde_json::json!({
+        "scene": scene,
+        "activation_clock": scene.activation.clock.name(),
+        "hold_s": scene.hold_s,
+        "summary": summary,
+    });
+    serde_json::to_vec_pretty(&v).map_err(|e| Error::Output(format!("JSON: {e}")))
+}
+
+/// The intervals of a profile, one line per variable and version, e.g.
+/// `hip_ramp_s  153.0 ms: 141.0–166.0 ms within +0.5 (others re-optimised)`; an end marked
+/// `≤`/`≥` is where the walk stopped (a bound or the span), not where the score rose.
+pub fn intervals_text(
+    p: &crate::search::ProfileResult,
+    vars: &[crate::search::Variable],
+) -> String {
+    use crate::search::Part;
+    let mut out = format!(
+        "  intervals within +{} of the best score {:.4}:\n",
+        p.tolerance, p.best_score
+    );
+    for i in &p.intervals {
+        let initial = vars
+            .iter()
+            .find(|v| v.name == i.name)
+            .is_some_and(|v| v.part == Part::Initial);
+        let (scale, unit, prec) = if initial {
+            (1.0, "", 3)
+        } else {
+            (1e3, " ms", 1)
+        };
+        let end = |x: f64, open: bool, lo: bool| {
+            let mark = if open {
+                if lo {
+                    "≤"
+                } else {
+                    "≥"
+                }
+            } else {
+                ""
+            };
+            format!("{mark}{:.*}", prec, x * scale)
+        };
+        for (what, [lo, hi], [olo, ohi]) in [
+            ("others re-optimised", i.profile, i.profile_open),
+            ("others fixed", i.fixed, i.fixed_open),
+        ] {
+            out += &format!(
+                "  {:<16} {:>7.*}{unit}: {}–{}{unit} ({what})\n",
+                i.name,
+                prec,
+                i.best * scale,
+                end(lo, olo, true),
+                end(hi, ohi, false),
+            );
+        }
+    }
+    out += &format!("  ({} evaluations in {:.1} s)\n", p.evaluations, p.wall_s);
+    if let Some((s, _)) = &p.better {
+        out += &format!(
+            "  note: the walks met a better score, {s:.4}: the search had not converged\n"
+        );
+    }
+    out
+}
+
 /// The per-step record as CSV text (header row, then one row per step; an empty cell where a
 /// value does not apply, such as `barbell_vy` without a barbell).
 pub fn record_csv(record: &[Sample]) -> Result<Vec<u8>> {
@@ -81,25 +158,35 @@ pub fn record_csv(record: &[Sample]) -> Result<Vec<u8>> {
     let mut row: Vec<String> = Vec::with_capacity(CSV_COLUMNS.len());
     for s in record {
         row.clear();
-        let mut push = |v: f64| row.push(format!("{v}"));
-        push(s.t);
-        s.angle.iter().for_each(|&v| push(v));
-        s.omega.iter().for_each(|&v| push(v));
-        s.act.iter().for_each(|&v| push(v));
-        s.torque.iter().for_each(|&v| push(v));
-        s.power.iter().for_each(|&v| push(v));
-        for v in [
-            s.grf_x, s.grf_y, s.com[0], s.com[1], s.com_v[0], s.com_v[1], s.hip_vy,
-        ] {
-            push(v);
-        }
-        row.push(s.barbell_vy.map_or(String::new(), |v| format!("{v}")));
-        row.push(format!("{}", s.global_power));
-        row.push(s.cop_x.map_or(String::new(), |v| format!("{v}")));
+        row.extend(
+            csv_values(s)
+                .iter()
+                .map(|v| v.map_or(String::new(), |v| format!("{v}"))),
+        );
         w.write_record(&row).map_err(e)?;
     }
     w.into_inner()
         .map_err(|err| Error::Output(format!("CSV: {}", err.error())))
+}
+
+/// One sample's values in the order of [`CSV_COLUMNS`] (`None`: the value does not apply).
+pub fn csv_values(s: &Sample) -> [Option<f64>; CSV_COLUMNS.len()] {
+    let mut v = [None; CSV_COLUMNS.len()];
+    let values = std::iter::once(s.t)
+        .chain(s.angle)
+        .chain(s.omega)
+        .chain(s.act)
+        .chain(s.torque)
+        .chain(s.power)
+        .chain([
+            s.grf_x, s.grf_y, s.com[0], s.com[1], s.com_v[0], s.com_v[1], s.hip_vy,
+        ])
+        .map(Some)
+        .chain([s.barbell_vy, Some(s.global_power), s.cop_x]);
+    for (slot, x) in v.iter_mut().zip(values) {
+        *slot = x;
+    }
+    v
 }
 
 fn deg(r: f64) -> f64 {
@@ -112,7 +199,6 @@ fn opt(v: Option<f64>, prec: usize) -> String {
 
 /// The human summary of a run, with the athlete's measured values beside the simulated ones.
 pub fn human_summary(scene: &Scene, s: &RunSummary, x: &RunExtras) -> String {
-    let t = &scene.targets;
     let mut out = format!(
         "{} — model {:?}, contact {}, dt {} s, activation clock {}, hold {} s\n  outcome: {}{}\n  {:<34} {:>10} {:>10}\n",
         scene.name,
@@ -131,6 +217,27 @@ pub fn human_summary(scene: &Scene, s: &RunSummary, x: &RunExtras) -> String {
         "simulated",
         "measured"
     );
+    for (label, sim, measured, prec, unit) in summary_rows(scene, s, x) {
+        out.push_str(&format!(
+            "  {label:<34} {:>10} {:>10}  {unit}\n",
+            opt(sim, prec),
+            opt(measured, prec)
+        ));
+    }
+    out.push_str(&format!(
+        "  total mass {:.2} kg, {} steps\n",
+        s.total_mass_kg, s.steps
+    ));
+    out
+}
+
+/// A line of the human summary: label, simulated value, measured value, decimals, unit
+/// (angles and angular velocities in deg and deg/s, the rest SI).
+pub type SummaryRow = (String, Option<f64>, Option<f64>, usize, &'static str);
+
+/// The lines of the human summary (and of the report's table): simulated beside measured.
+pub fn summary_rows(scene: &Scene, s: &RunSummary, x: &RunExtras) -> Vec<SummaryRow> {
+    let t = &scene.targets;
     let angle = |j: Joint| s.angles_toe_off_rad.map(|a| deg(pick(&a, j)));
     let mut rows: Vec<SummaryRow> = vec![
         (
@@ -248,22 +355,8 @@ pub fn human_summary(scene: &Scene, s: &RunSummary, x: &RunExtras) -> String {
             "deg/s",
         ));
     }
-    for (label, sim, measured, prec, unit) in rows {
-        out.push_str(&format!(
-            "  {label:<34} {:>10} {:>10}  {unit}\n",
-            opt(sim, prec),
-            opt(measured, prec)
-        ));
-    }
-    out.push_str(&format!(
-        "  total mass {:.2} kg, {} steps\n",
-        s.total_mass_kg, s.steps
-    ));
-    out
+    rows
 }
-
-/// A line of the human summary: label, simulated value, measured value, decimals, unit.
-type SummaryRow = (String, Option<f64>, Option<f64>, usize, &'static str);
 
 /// One joint's value.
 fn pick(v: &JointValues, j: Joint) -> f64 {
