@@ -152,11 +152,18 @@ fn bar_above_ankle(sc: &Scene, hip: f64, knee: f64, ankle: f64) -> f64 {
 fn the_one_rep_max_grows_with_strength_and_its_lift_stands_without_flight() {
     let budget = 150;
     let o = lift_options(budget);
-    let base = scene("sj_50kg.ron", &common::sets(&["integration.end_s=3.0"]));
+    // At a time step of 0.5 ms, where this search effort was measured (README: the 1RM found
+    // with 150 evaluations per load moves by several kg with the time step, and at 0.4 ms it
+    // does not separate the two strengths).
+    let base = scene(
+        "sj_50kg.ron",
+        &common::sets(&["integration.end_s=3.0", "integration.dt_s=0.0005"]),
+    );
     let strong = scene(
         "sj_50kg.ron",
         &common::sets(&[
             "integration.end_s=3.0",
+            "integration.dt_s=0.0005",
             "subject.generators.strength=(hip: 1.5, knee: 1.5, ankle: 5.37)",
         ]),
     );
