@@ -75,6 +75,7 @@ pub mod error;
 pub mod fit;
 pub mod model;
 pub mod output;
+pub mod predict;
 pub mod rollout;
 pub mod scene;
 pub mod search;

@@ -38,16 +38,22 @@ fn count() -> usize {
 fn our_per_step_code_allocates_nothing() {
     // One test function only: the counter is global to the process.
     // Each scene with and without the body poses a report draws (their buffer is allocated
-    // before the first step).
-    for (name, poses) in common::SHIPPED
+    // before the first step), and a lift (which also tracks the distance from standing every
+    // step).
+    let lift = StopAt::Standing(squatjump::rollout::Standing {
+        angle_tol_rad: 0.087,
+        height_tol_m: 0.02,
+    });
+    for (name, poses, stop) in common::SHIPPED
         .into_iter()
-        .flat_map(|n| [(n, false), (n, true)])
+        .flat_map(|n| [(n, false, StopAt::Landing), (n, true, StopAt::Landing)])
+        .chain([("sj_50kg.ron", false, lift)])
     {
         let model = Model::build(&common::scene(name, &[]));
         let mut r = Rollout::new(
             &model,
             RolloutOptions {
-                stop: StopAt::Landing,
+                stop,
                 ..RolloutOptions::default()
             },
         );
@@ -85,7 +91,7 @@ fn our_per_step_code_allocates_nothing() {
         let expected_poses = if poses { r.record.len() } else { 0 };
         assert_eq!(r.poses.len(), expected_poses, "{name}: one pose per row");
         println!(
-            "{name} (poses {poses}): {steps} steps; squatjump's own code {ours} allocations; rapier: {:.2} per \
+            "{name} (poses {poses}, {stop:?}): {steps} steps; squatjump's own code {ours} allocations; rapier: {:.2} per \
              step in its pipeline step, {:.2} per step recording the bodies we put torques on, \
              {toe_off_event} at toe-off",
             rapier as f64 / steps as f64,
