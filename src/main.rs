@@ -489,6 +489,119 @@ impl SearchArgs {
     }
 }
 
+/// `loads --report DIR`: the best run at the lightest load that jumped (figure and plots),
+/// and the load–height points with the regression line and the zero-height load.
+fn loads_report(
+    dir: &std::path::Path,
+    sc: &squatjump::Scene,
+    report: &loads::LoadsReport,
+) -> anyhow::Result<()> {
+    let first = report
+        .points
+        .iter()
+        .find(|p| p.jump_height_m.is_some())
+        .ok_or_else(|| anyhow::anyhow!("--report: no load jumped, so there is nothing to show"))?;
+    let loaded = predict::with_load(sc, first.load_kg);
+    let vars = search::variables(&loaded, &Goal::Optimize, false);
+    let x = vars
+        .iter()
+        .map(|v| {
+            first.timings.get(&v.name).copied().ok_or_else(|| {
+                anyhow::anyhow!(
+                    "--report: the {} kg point has no `{}`",
+                    first.load_kg,
+                    v.name
+                )
+            })
+        })
+        .collect::<anyhow::Result<Vec<f64>>>()?;
+    let best_scene = search::apply(&loaded, &vars, &x);
+    let best = squatjump::rollout::simulate_with_poses(&Model::build(&best_scene), landing());
+    let points: Vec<(f64, f64)> = report
+        .points
+        .iter()
+        .filter_map(|p| p.jump_height_m.map(|h| (p.load_kg, h)))
+        .collect();
+    let chart = output::charts::load_height_chart(
+        &points,
+        report.b0_m.zip(report.b1_m_per_kg),
+        report.zero_height_load_kg,
+    );
+    let mut notes = vec![format!(
+        "jump height optimised at each load by {}; the figure is the best run at {} kg",
+        report.method, first.load_kg
+    )];
+    notes.extend(report.messages.iter().cloned());
+    output::report::write_report(
+        dir,
+        &output::report::Report {
+            title: format!("{} — jump height against load", sc.name),
+            notes,
+            runs: vec![output::report::ReportRun {
+                label: "best",
+                scene: &best_scene,
+                result: &best,
+            }],
+            measured_grf: None,
+            summary_json: serde_json::to_value(report)?,
+            history: None,
+            extra_charts: vec![chart],
+        },
+    )?;
+    Ok(())
+}
+
+/// `one-rep-max --report DIR`: the lift of the heaviest load lifted (figure and plots).
+fn one_rep_max_report(
+    dir: &std::path::Path,
+    sc: &squatjump::Scene,
+    report: &one_rep_max::OneRepMaxReport,
+    options: &one_rep_max::OneRepMaxOptions,
+) -> anyhow::Result<()> {
+    let (Some(kg), Some(t)) = (report.one_rep_max_kg, &report.timings) else {
+        anyhow::bail!("--report: no load was lifted, so there is nothing to show");
+    };
+    let mut loaded = predict::with_load(sc, kg);
+    loaded.search_bounds = options.bounds;
+    let vars = search::variables(&loaded, &Goal::Lift(options.standing), false);
+    let x = vars
+        .iter()
+        .map(|v| {
+            t.get(&v.name)
+                .copied()
+                .ok_or_else(|| anyhow::anyhow!("--report: the lift has no `{}`", v.name))
+        })
+        .collect::<anyhow::Result<Vec<f64>>>()?;
+    let best_scene = search::apply(&loaded, &vars, &x);
+    let lift = squatjump::rollout::simulate_with_poses(
+        &Model::build(&best_scene),
+        RolloutOptions {
+            stop: StopAt::Standing(options.standing),
+            ..RolloutOptions::default()
+        },
+    );
+    output::report::write_report(
+        dir,
+        &output::report::Report {
+            title: format!("{} — one-repetition maximum {kg} kg", sc.name),
+            notes: vec![format!(
+                "the lift of {kg} kg from the start posture to standing; {} loads failed",
+                report.failed.len()
+            )],
+            runs: vec![output::report::ReportRun {
+                label: "lift",
+                scene: &best_scene,
+                result: &lift,
+            }],
+            measured_grf: None,
+            summary_json: serde_json::to_value(report)?,
+            history: None,
+            extra_charts: Vec::new(),
+        },
+    )?;
+    Ok(())
+}
+
 fn goal_name(goal: &Goal) -> &'static str {
     match goal {
         Goal::Match(_) => "match",
@@ -947,6 +1060,9 @@ fn run() -> anyhow::Result<()> {
                     output::predict::loads_text(&sc, &report, options.search.threads)
                 );
             }
+            if let Some(dir) = &search.report {
+                loads_report(dir, &sc, &report)?;
+            }
         }
         Command::OneRepMax {
             search,
@@ -1027,6 +1143,9 @@ fn run() -> anyhow::Result<()> {
             }
             if csv.is_some() && lift.is_none() {
                 eprintln!("note: no load was lifted, so no CSV was written");
+            }
+            if let Some(dir) = &search.report {
+                one_rep_max_report(dir, &sc, &report, &options)?;
             }
         }
         Command::FitTorque(args) => cli_fit::fit_torque(&args)?,

@@ -586,3 +586,38 @@ fn the_report_works_in_headless_chromium() {
     let d = differing_pixels(&p1, &p2);
     assert!(d > n / 200, "while playing: {d} of {n} pixels differ");
 }
+
+#[test]
+fn loads_report_plots_the_load_height_regression() {
+    let dir = common::scratch("report_loads");
+    let out = dir.join("loads");
+    let bw = common::scene_path("sj_bw.ron");
+    let o = squatjump(&[
+        "loads",
+        bw.to_str().unwrap(),
+        "--loads",
+        "0,20,40",
+        "--budget",
+        "16",
+        "--population",
+        "8",
+        "--threads",
+        "2",
+        "--report",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["points"].as_array().unwrap().len(), 3);
+    // The three load-height points (circles) on a chart that parses.
+    let svg = std::fs::read_to_string(out.join("load_height.svg")).unwrap();
+    let doc = roxmltree::Document::parse(&svg).unwrap();
+    let circles = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("circle"))
+        .count();
+    assert!(circles >= 3, "{circles} circles");
+    assert_eq!(decode_png(&out.join("load_height.png")).width, 800);
+    assert!(out.join("report.html").exists() && out.join("grf.svg").exists());
+}
