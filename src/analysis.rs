@@ -68,6 +68,9 @@ pub struct RunSummary {
     pub total_mass_kg: f64,
     /// Steps simulated.
     pub steps: usize,
+    /// Where a diverged run blew up (time, body, quantity, value); absent otherwise.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub diverged_at: Option<crate::rollout::Divergence>,
 }
 
 /// Figures of a run that are not in the JSON summary but in the human one.
@@ -170,6 +173,7 @@ pub fn summarize(r: &RolloutResult) -> RunSummary {
         limit_violations: r.limit_violations.clone(),
         total_mass_kg: r.total_mass_kg,
         steps: r.steps,
+        diverged_at: r.divergence,
     }
 }
 

@@ -472,7 +472,8 @@ fn run_search(
     })?;
     bar.finish_and_clear();
     let best_scene = search::apply(sc, &vars, &result.best_x);
-    let best = squatjump::simulate(&Model::build(&best_scene), landing());
+    let best_model = Model::try_build(&best_scene).map_err(|e| Internal(e.to_string()))?;
+    let best = squatjump::simulate(&best_model, landing());
     let best_run = analysis::summarize(&best);
     let profile = if a.no_intervals || result.interrupted {
         None
@@ -556,6 +557,12 @@ fn run_search(
             "{}",
             output::human_summary(&best_scene, &report.best_run, &analysis::extras(&best))
         );
+    }
+    if !result.interrupted {
+        require_jump(
+            &format!("the best timings found for {}", sc.name),
+            &report.best_run,
+        )?;
     }
     Ok(())
 }
@@ -683,11 +690,13 @@ fn run() -> anyhow::Result<()> {
             let vars = search::variables(&sc, &goal, saved.has_initial_activation());
             let best_x = saved.values(&vars)?;
             let best_score = search::score(&sc, &vars, &goal, &best_x);
-            anyhow::ensure!(
-                best_score < search::FAILURE_SCORE,
-                "the timings of {} do not jump in this scene",
-                timings_from.display()
-            );
+            if best_score >= search::FAILURE_SCORE {
+                return Err(RunFailed(format!(
+                    "the timings of {} do not jump in this scene",
+                    timings_from.display()
+                ))
+                .into());
+            }
             let threads = threads
                 .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
             let p = run_profile(
@@ -737,7 +746,7 @@ fn run() -> anyhow::Result<()> {
         Command::Run { scene, json, csv } => {
             let sc = squatjump::load_scene(&scene.scene, &scene.overrides())?;
             let measured = squatjump::scene::load_measured_grf(&sc)?;
-            let model = Model::build(&sc);
+            let model = Model::try_build(&sc).map_err(|e| Internal(e.to_string()))?;
             let result = squatjump::simulate(&model, landing());
             let summary = analysis::summarize_against(&result, measured.as_ref());
             if let Some(path) = csv {
@@ -758,6 +767,7 @@ fn run() -> anyhow::Result<()> {
                     output::human_summary(&sc, &summary, &analysis::extras(&result))
                 );
             }
+            require_jump(&format!("the run of {}", sc.name), &summary)?;
         }
     }
     Ok(())
@@ -778,12 +788,93 @@ fn error_line(e: &anyhow::Error) -> String {
     line
 }
 
+/// Exit code of bad input: a scene, subject, CSV, checkpoint or option that is malformed or
+/// impossible, or a file that cannot be read or written (clap's own usage errors are 2 too).
+const EXIT_BAD_INPUT: u8 = 2;
+/// Exit code of a run that was asked for a jump and produced none (no take-off, a fall, a
+/// divergence), or a search whose best point does not jump.
+const EXIT_RUN_FAILED: u8 = 3;
+/// Exit code of an internal error: a bug in squatjump (a panic, a result it cannot write out).
+const EXIT_INTERNAL: u8 = 4;
+
+/// A run that was asked for a jump and did not produce one (exit code 3).
+#[derive(Debug)]
+struct RunFailed(String);
+
+impl std::fmt::Display for RunFailed {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for RunFailed {}
+
+/// A failure that is squatjump's fault, not the input's (exit code 4).
+#[derive(Debug)]
+struct Internal(String);
+
+impl std::fmt::Display for Internal {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "internal error (a bug in squatjump, please report it): {}",
+            self.0
+        )
+    }
+}
+
+impl std::error::Error for Internal {}
+
+/// The "did not jump" error of a run's outcome, if it did not jump.
+fn require_jump(what: &str, s: &analysis::RunSummary) -> anyhow::Result<()> {
+    if s.outcome == squatjump::Outcome::Jumped {
+        return Ok(());
+    }
+    let at = s.diverged_at.map_or(String::new(), |d| {
+        format!(
+            " at t = {:.4} s ({}: {}, {:.3e})",
+            d.t_s, d.body, d.quantity, d.value
+        )
+    });
+    Err(RunFailed(format!(
+        "{what} did not jump: outcome {}{at}",
+        s.outcome.name()
+    ))
+    .into())
+}
+
+/// The exit code of an error (see README "Errors and exit codes").
+fn exit_code(e: &anyhow::Error) -> u8 {
+    if e.downcast_ref::<RunFailed>().is_some() {
+        EXIT_RUN_FAILED
+    } else if e.downcast_ref::<Internal>().is_some()
+        || e.downcast_ref::<serde_json::Error>().is_some()
+    {
+        // serde_json errors reach here only from serialising a result (inputs are parsed
+        // with their own messages).
+        EXIT_INTERNAL
+    } else {
+        EXIT_BAD_INPUT
+    }
+}
+
 fn main() -> ExitCode {
-    match run() {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("error: {}", error_line(&e));
-            ExitCode::FAILURE
+    std::panic::set_hook(Box::new(|info| {
+        eprintln!("error: internal error (a bug in squatjump, please report it): {info}");
+    }));
+    let outcome = std::panic::catch_unwind(|| {
+        // Test hook: the internal-error exit, reached as a bug would reach it.
+        if std::env::var_os("SQUATJUMP_TEST_INTERNAL_ERROR").is_some() {
+            panic!("SQUATJUMP_TEST_INTERNAL_ERROR is set");
         }
+        run()
+    });
+    match outcome {
+        Ok(Ok(())) => ExitCode::SUCCESS,
+        Ok(Err(e)) => {
+            eprintln!("error: {}", error_line(&e));
+            ExitCode::from(exit_code(&e))
+        }
+        Err(_) => ExitCode::from(EXIT_INTERNAL),
     }
 }

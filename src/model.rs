@@ -21,6 +21,7 @@ use crate::engine::rapier::prelude::*;
 use crate::engine::{from_d, real, vec2, DVec2};
 
 use crate::actuators::TorqueGenerators;
+use crate::error::{Error, Result};
 use crate::scene::{ContactModel, JointKind, Joints, Scene};
 
 /// Everything rapier steps: the sets and the pipeline's persistent structures.
@@ -215,8 +216,26 @@ pub fn integration_parameters(scene: &Scene) -> IntegrationParameters {
 }
 
 impl Model {
-    /// Builds the world of a (validated) scene at its start posture.
+    /// Builds the world of a scene at its start posture. The scene is validated first
+    /// ([`crate::scene::validate_scene`]; a loaded scene always passes it).
+    ///
+    /// # Panics
+    /// On a scene that fails validation (one changed in code after loading, into an
+    /// impossible value), with the field and what is wrong; [`Model::try_build`] returns the
+    /// error instead.
     pub fn build(scene: &Scene) -> Model {
+        Model::try_build(scene).unwrap_or_else(|e| panic!("Model::build: {e}"))
+    }
+
+    /// Validates a scene ([`crate::scene::validate_scene`]) and builds its world at the start
+    /// posture; an invalid scene is an [`Error::Invalid`] naming the field.
+    pub fn try_build(scene: &Scene) -> Result<Model> {
+        let invalid = |(field, message): (String, String)| Error::Invalid {
+            path: std::path::PathBuf::from(format!("scene `{}`", scene.name)),
+            field,
+            message,
+        };
+        crate::scene::validate_scene(scene).map_err(invalid)?;
         let s = &scene.subject;
         let pose = start_pose(scene);
         let mut bodies = RigidBodySet::new();
@@ -301,7 +320,12 @@ impl Model {
         ));
         let outline: Vec<Vector> = f.outline.iter().map(|p| vec2(p[0], p[1])).collect();
         let foot_shape = ColliderBuilder::convex_hull(&outline)
-            .expect("validated convex outline")
+            .ok_or_else(|| {
+                invalid((
+                    "subject.foot.outline".into(),
+                    "has no convex hull (points too close together)".into(),
+                ))
+            })?
             .density(0.0)
             .friction(real(scene.friction))
             .collision_groups(foot_groups)
@@ -476,7 +500,7 @@ impl Model {
             scene.hold_s,
         );
         let max_steps = (scene.integration.end_s / scene.integration.dt_s).ceil() as usize;
-        Model {
+        Ok(Model {
             scene: scene.clone(),
             world,
             handles: Handles {
@@ -510,7 +534,7 @@ impl Model {
             },
             toe_joint_anchors,
             max_steps,
-        }
+        })
     }
 }
 

@@ -190,10 +190,16 @@ pub fn human_summary(scene: &Scene, s: &RunSummary, x: &RunExtras) -> String {
         scene.activation.clock.name(),
         scene.hold_s,
         s.outcome.name(),
-        if s.limit_violations.is_empty() {
-            String::new()
-        } else {
-            format!(" (anatomical limits broken: {})", s.limit_violations.join(", "))
+        match (&s.diverged_at, s.limit_violations.is_empty()) {
+            (Some(d), _) => format!(
+                " at t = {:.4} s ({}: {}, {:.3e})",
+                d.t_s, d.body, d.quantity, d.value
+            ),
+            (None, true) => String::new(),
+            (None, false) => format!(
+                " (anatomical limits broken: {})",
+                s.limit_violations.join(", ")
+            ),
         },
         "",
         "simulated",

@@ -74,6 +74,21 @@ impl Outcome {
     }
 }
 
+/// Where a diverged rollout blew up: the first step whose state failed the check.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Divergence {
+    /// Simulated time of that step, s.
+    pub t_s: f64,
+    /// The body whose state failed ("foot", "shanks", "thighs", "upper_body", "toe link N"
+    /// as "toe"), or "ground reaction" for the GRF.
+    pub body: &'static str,
+    /// What failed: "position not finite", "velocity not finite", "angular velocity not
+    /// finite", "speed over 100 m/s", "vertical GRF not finite".
+    pub quantity: &'static str,
+    /// The offending value (the speed in m/s, or the non-finite value).
+    pub value: f64,
+}
+
 /// When a rollout stops.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum StopAt {
@@ -131,6 +146,9 @@ impl Default for RolloutOptions {
 }
 
 /// Anatomical limit flags of SPEC 8.7, as bits.
+/// A body faster than this has diverged, m/s.
+pub const MAX_SPEED_M_S: f64 = 100.0;
+
 const HIP_OVER_PI: u8 = 1;
 const KNEE_OVER_PI: u8 = 2;
 const ANKLE_BELOW: u8 = 4;
@@ -183,6 +201,7 @@ pub struct Rollout<'m> {
     toe_off_candidate: Option<usize>,
     landing: Option<usize>,
     outcome: Option<Outcome>,
+    divergence: Option<Divergence>,
     limit_flags: u8,
     constraint: ConstraintErrors,
     slot_attached: bool,
@@ -194,6 +213,8 @@ pub struct Rollout<'m> {
 pub struct RolloutResult {
     /// How it ended.
     pub outcome: Outcome,
+    /// Where it diverged, if it did.
+    pub divergence: Option<Divergence>,
     /// The per-step record.
     pub record: Vec<Sample>,
     /// Index in `record` of the toe-off row.
@@ -246,6 +267,7 @@ impl<'m> Rollout<'m> {
             toe_off_candidate: None,
             landing: None,
             outcome: None,
+            divergence: None,
             limit_flags: 0,
             constraint: ConstraintErrors::default(),
             slot_attached: true,
@@ -559,7 +581,8 @@ impl<'m> Rollout<'m> {
         let (grf_x, grf_y, cop_x) = self.ground_reaction();
         self.kin = self.kinematics();
         let k = self.kin;
-        if !k.finite || !grf_y.is_finite() || k.max_speed > 100.0 {
+        if !k.finite || !grf_y.is_finite() || k.max_speed > MAX_SPEED_M_S {
+            self.divergence = Some(self.divergence_at(grf_y));
             self.outcome = Some(Outcome::Diverged);
             return false;
         }
@@ -649,6 +672,49 @@ impl<'m> Rollout<'m> {
         true
     }
 
+    /// Names the first body (or the GRF) that failed the divergence check at this step.
+    fn divergence_at(&self, grf_y: f64) -> Divergence {
+        let h = &self.model.handles;
+        let b = &self.world.bodies;
+        let named = [
+            (h.foot, "foot"),
+            (h.shanks, "shanks"),
+            (h.thighs, "thighs"),
+            (h.upper_body, "upper_body"),
+        ];
+        let bodies = named.into_iter().chain(h.toe.iter().map(|&t| (t, "toe")));
+        let at = |body, quantity, value| Divergence {
+            t_s: self.t,
+            body,
+            quantity,
+            value,
+        };
+        let mut fastest = at("ground reaction", "vertical GRF not finite", grf_y);
+        let mut top_speed = f64::NEG_INFINITY;
+        for (handle, name) in bodies {
+            let rb = &b[handle];
+            let p = to_d(rb.translation());
+            let v = to_d(rb.linvel());
+            let w = float(rb.angvel());
+            if !p.is_finite() {
+                return at(name, "position not finite", p.x + p.y);
+            }
+            if !v.is_finite() {
+                return at(name, "velocity not finite", v.x + v.y);
+            }
+            if !w.is_finite() {
+                return at(name, "angular velocity not finite", w);
+            }
+            if v.length() > top_speed {
+                top_speed = v.length();
+                if top_speed > MAX_SPEED_M_S {
+                    fastest = at(name, "speed over 100 m/s", top_speed);
+                }
+            }
+        }
+        fastest
+    }
+
     fn flag_limits(&mut self) {
         let a = self.kin.angle;
         if a[0] > PI {
@@ -730,6 +796,7 @@ impl<'m> Rollout<'m> {
         }
         let scene = &self.model.scene;
         RolloutResult {
+            divergence: self.divergence,
             outcome: self.outcome.unwrap_or(if self.toe_off.is_some() {
                 Outcome::Jumped
             } else {

@@ -14,6 +14,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 
+pub mod check;
+
 /// A value for each of the three actuated joints.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -634,6 +636,8 @@ fn plain_ron_message(message: &str) -> String {
         .replace("Unexpected field named", "unknown field")
         .replace("Unexpected variant named", "unknown variant")
         .replace("in `SceneOf`", "in the scene")
+        .replace("struct `SceneOf`", "the scene `( ... )`")
+        .replace("`SceneOf`", "the scene")
 }
 
 /// Parses a scene from RON text; `path` names it in errors and anchors a subject file.
@@ -684,7 +688,7 @@ pub fn parse_scene(path: &Path, text: &str, overrides: &[Override]) -> Result<Sc
         targets: file.targets,
     };
     // Validate what the file says before overrides, so that errors name the file.
-    validate(&scene).map_err(|(field, message)| Error::Invalid {
+    validate_scene(&scene).map_err(|(field, message)| Error::Invalid {
         path: path.to_path_buf(),
         field,
         message,
@@ -692,21 +696,22 @@ pub fn parse_scene(path: &Path, text: &str, overrides: &[Override]) -> Result<Sc
     // Validate after each override, so that an impossible value names the override that set it.
     for o in overrides {
         apply_override(&mut scene, o)?;
-        validate_subject(&scene.subject)
-            .map_err(|(field, message)| (format!("subject.{field}"), message))
-            .and_then(|()| validate(&scene))
-            .map_err(|(field, message)| Error::Override {
-                what: o.to_string(),
-                message: format!("{field}: {message}"),
-            })?;
+        validate_scene(&scene).map_err(|(field, message)| Error::Override {
+            what: o.to_string(),
+            message: format!("{field}: {message}"),
+        })?;
     }
     Ok(scene)
 }
 
 /// Reads and validates a subject file (errors name the file and the field).
 pub fn load_subject(path: &Path) -> Result<Subject> {
-    let text = read(path)?;
-    let s: Subject = parse(path, &text)?;
+    parse_subject(path, &read(path)?)
+}
+
+/// Parses and validates a subject from RON text; `path` names it in errors.
+pub fn parse_subject(path: &Path, text: &str) -> Result<Subject> {
+    let s: Subject = parse(path, text)?;
     validate_subject(&s).map_err(|(field, message)| Error::Invalid {
         path: path.to_path_buf(),
         field,
@@ -986,7 +991,7 @@ pub fn validate_subject(s: &Subject) -> std::result::Result<(), Invalid> {
         finite_positive(&format!("generators.model_a.{n}.omega_max"), a.omega_max)?;
         let b = g.model_b.get(j);
         let p = format!("generators.model_b.{n}");
-        in_range(&format!("{p}.a_min"), b.a_min, -1.0, 1.0)?;
+        in_range(&format!("{p}.a_min"), b.a_min, 0.0, 1.0)?;
         finite(&format!("{p}.omega_1"), b.omega_1)?;
         finite_positive(&format!("{p}.m"), b.m)?;
         in_range(&format!("{p}.k2"), b.k2, 0.0, f64::MAX)?;
@@ -1005,7 +1010,19 @@ pub fn validate_subject(s: &Subject) -> std::result::Result<(), Invalid> {
     }
     finite_positive("generators.eccentric_slope_ratio", g.eccentric_slope_ratio)?;
     finite_positive("generators.legs", g.legs)?;
-    Ok(())
+    check::generators(s)
+}
+
+/// The one validation of a finished scene, subject included (field paths from the scene,
+/// e.g. `subject.thighs.mass_kg`): every value on its own, then the checks across values
+/// ([`check::physical`]: bounds, the start posture against the ground, the time step against
+/// the stiffest spring). Loading, every override, the searches and `Model::build` all pass
+/// through it, so a scene that reaches the simulation has passed it.
+pub fn validate_scene(s: &Scene) -> std::result::Result<(), Invalid> {
+    validate_subject(&s.subject)
+        .map_err(|(field, message)| (format!("subject.{field}"), message))?;
+    validate(s)?;
+    check::physical(s)
 }
 
 fn validate_outline(f: &Foot) -> std::result::Result<(), Invalid> {
@@ -1052,6 +1069,18 @@ fn validate_outline(f: &Foot) -> std::result::Result<(), Invalid> {
                 ),
             ));
         }
+    }
+    let area = 0.5
+        * (0..n)
+            .map(|i| o[i][0] * o[(i + 1) % n][1] - o[(i + 1) % n][0] * o[i][1])
+            .sum::<f64>();
+    if area < 1e-6 {
+        return Err((
+            field.into(),
+            format!(
+                "encloses {area:.3e} m^2: not a shoe (at least 1e-6 m^2, a shoe is some 0.02 m^2)"
+            ),
+        ));
     }
     Ok(())
 }

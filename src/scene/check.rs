@@ -1,0 +1,252 @@
+//! Physical plausibility of a finished scene: the checks that need more than one value at a
+//! time (a time step against the stiffest spring, a posture against the ground, a torque
+//! surface over its whole range). [`crate::scene::validate_scene`] runs them after the
+//! per-field checks, wherever a scene is finished.
+
+use std::f64::consts::{FRAC_PI_2, PI};
+
+use super::{ContactModel, Joint, Scene, Subject};
+
+/// A rejection: (dotted field path, what is wrong).
+pub type Invalid = (String, String);
+
+/// Largest ω·dt allowed for any spring of the scene (ω its fastest natural frequency, rad/s;
+/// dt the time step, s): 2 is the stability limit of an explicit (symplectic Euler) step,
+/// where a period spans π steps; rapier's implicit joint motors stay bounded past it but
+/// damp the spring away.
+pub const MAX_OMEGA_DT: f64 = 2.0;
+
+/// Isometric torque above which a generator is taken for a typing error, N m (one leg; the
+/// shipped athlete's largest is 323 N m).
+pub const MAX_GENERATOR_TORQUE_NM: f64 = 10_000.0;
+
+/// Angular velocity above which a generator's parameter is taken for a typing error, rad/s.
+pub const MAX_GENERATOR_OMEGA_RAD_S: f64 = 1_000.0;
+
+/// The scene's physical checks, after the per-field ones have passed (so every value is
+/// finite and every mass, length and inertia positive).
+pub fn physical(s: &Scene) -> Result<(), Invalid> {
+    bounds(s)?;
+    posture(s)?;
+    time_step(s)?;
+    Ok(())
+}
+
+fn bounds(s: &Scene) -> Result<(), Invalid> {
+    for (which, b) in [
+        ("search_bounds", &s.search_bounds),
+        ("optimize_bounds", &s.optimize_bounds),
+    ] {
+        for (name, [lo, hi]) in [("ramp_s", b.ramp_s), ("onset_s", b.onset_s)] {
+            if lo > hi {
+                return Err((
+                    format!("{which}.{name}"),
+                    format!("the lower bound {lo} is above the upper bound {hi}"),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// A subject's torque generators, past the per-field checks (field paths relative to the
+/// subject). The torque surfaces must stay finite and non-negative over every angle and velocity:
+/// omega_c > 0 and omega_max > 0 keep the hyperbola's pole at omega = -omega_c outside the
+/// concentric range; tmax >= t0 keeps the eccentric branch above t0; a_min in [0, 1] keeps the
+/// differential activation in [a_min, 1] (a negative a_min makes the eccentric torque push
+/// the joint the wrong way).
+pub fn generators(s: &Subject) -> Result<(), Invalid> {
+    let g = &s.generators;
+    for j in Joint::ALL {
+        let n = j.name();
+        let a = g.model_a.get(j);
+        let b = g.model_b.get(j);
+        let pa = format!("generators.model_a.{n}");
+        let pb = format!("generators.model_b.{n}");
+        for (field, v, max) in [
+            (format!("{pa}.t0"), a.t0, MAX_GENERATOR_TORQUE_NM),
+            (format!("{pb}.t0"), b.t0, MAX_GENERATOR_TORQUE_NM),
+            (format!("{pb}.tmax"), b.tmax, 3.0 * MAX_GENERATOR_TORQUE_NM),
+            (
+                format!("{pa}.omega_c"),
+                a.omega_c,
+                MAX_GENERATOR_OMEGA_RAD_S,
+            ),
+            (
+                format!("{pa}.omega_max"),
+                a.omega_max,
+                MAX_GENERATOR_OMEGA_RAD_S,
+            ),
+            (
+                format!("{pb}.omega_c"),
+                b.omega_c,
+                MAX_GENERATOR_OMEGA_RAD_S,
+            ),
+            (
+                format!("{pb}.omega_max"),
+                b.omega_max,
+                MAX_GENERATOR_OMEGA_RAD_S,
+            ),
+        ] {
+            if v > max {
+                return Err((field, format!("{v} is implausibly large (at most {max})")));
+            }
+        }
+        if !(0.0..=1.0).contains(&b.a_min) {
+            return Err((
+                format!("{pb}.a_min"),
+                format!(
+                    "must lie in [0, 1] (a negative lowest differential activation makes the \
+                     eccentric torque negative), got {}",
+                    b.a_min
+                ),
+            ));
+        }
+        let strength = *g.strength.get(j);
+        if strength > 100.0 {
+            return Err((
+                format!("generators.strength.{n}"),
+                format!("{strength} is implausibly large (at most 100)"),
+            ));
+        }
+    }
+    if g.legs > 10.0 {
+        return Err((
+            "generators.legs".into(),
+            format!("{} legs is implausible (at most 10)", g.legs),
+        ));
+    }
+    Ok(())
+}
+
+/// Start-posture points (ankle, knee, hip, vertex, barbell) with the heel at the origin and
+/// the sole flat on y = 0, as `model::start_pose` places them.
+fn posture(s: &Scene) -> Result<(), Invalid> {
+    let sub = &s.subject;
+    let p = &s.start_posture;
+    let phi_s = p.ankle + FRAC_PI_2;
+    let phi_t = PI + phi_s - p.knee;
+    let phi_u = p.hip - PI + phi_t;
+    let dir = |a: f64| [a.cos(), a.sin()];
+    let step = |from: [f64; 2], a: f64, l: f64| [from[0] + dir(a)[0] * l, from[1] + dir(a)[1] * l];
+    let ankle = sub.foot.ankle;
+    let knee = step(ankle, phi_s, sub.shanks.length_m);
+    let hip = step(knee, phi_t, sub.thighs.length_m);
+    let vertex = step(hip, phi_u, sub.upper_body.length_m);
+    let mut points = vec![("knee", knee), ("hip", hip), ("vertex (head)", vertex)];
+    if let Some(b) = &s.barbell {
+        points.push(("barbell", step(hip, phi_u, b.distance_from_hip_m)));
+    }
+    for (what, q) in points {
+        if q[1] <= 0.0 {
+            return Err((
+                "start_posture".into(),
+                format!(
+                    "puts the {what} through the ground (y = {:.3} m with the sole on y = 0; \
+                     hip {:.3}, knee {:.3}, ankle {:.3} rad)",
+                    q[1], p.hip, p.knee, p.ankle
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// A spring of the scene and how fast it rings.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Spring {
+    /// The scene value that sets its stiffness (dotted path).
+    pub field: String,
+    /// Its fastest natural frequency, rad/s.
+    pub omega_rad_s: f64,
+    /// What it is and where the frequency comes from.
+    pub what: String,
+    /// Why a too-large omega dt breaks it.
+    pub why: &'static str,
+}
+
+const IMPLICIT: &str = "rapier solves this spring implicitly, so it stays bounded, but once a \
+     period spans fewer than pi steps the step's numerical damping smothers it and it no longer \
+     acts as the spring it is";
+const EXPLICIT: &str = "this torque is applied explicitly, and beyond that the oscillation \
+     grows every step";
+
+/// The stiff springs of the scene (toe joints, compliant plate, flight limit torques) and
+/// their fastest natural frequencies, rad/s.
+pub fn springs(s: &Scene) -> Vec<Spring> {
+    let sub = &s.subject;
+    let mut out = Vec::new();
+    // Toe: each joint's spring turns a link about its proximal joint; a chain of equal
+    // springs and links has its fastest mode at about twice the single link's frequency.
+    let t = &sub.toe;
+    let i_joint = t.link_inertia_kg_m2 + t.link_mass_kg * (0.5 * t.link_length_m).powi(2);
+    let w = 2.0 * (t.stiffness_nm_per_rad / i_joint).sqrt();
+    out.push(Spring {
+        field: "subject.toe.stiffness_nm_per_rad".into(),
+        omega_rad_s: w,
+        what: format!(
+            "the toe springs (k {} N m/rad on links of {:.3e} kg m^2 about their joints: \
+             fastest mode of the chain 2 sqrt(k/I) = {w:.0} rad/s)",
+            t.stiffness_nm_per_rad, i_joint
+        ),
+        why: IMPLICIT,
+    });
+    // Compliant plate: the unloaded plate (in flight) on its spring.
+    if let ContactModel::CompliantPlate {
+        stiffness_n_per_m,
+        plate_mass_kg,
+        ..
+    } = s.contact_model()
+    {
+        let w = (stiffness_n_per_m / plate_mass_kg).sqrt();
+        out.push(Spring {
+            field: format!("contact_settings.{}.stiffness_n_per_m", s.contact),
+            omega_rad_s: w,
+            what: format!(
+                "the compliant plate (k {stiffness_n_per_m} N/m under the unloaded \
+                 {plate_mass_kg} kg plate: sqrt(k/m) = {w:.0} rad/s)"
+            ),
+            why: IMPLICIT,
+        });
+    }
+    // Flight limit torques: the lightest body about a joint, the foot about the ankle.
+    let f = &sub.foot;
+    let (dx, dy) = (f.com[0] - f.ankle[0], f.com[1] - f.ankle[1]);
+    let i_foot = f.inertia_kg_m2 + f.mass_kg * (dx * dx + dy * dy);
+    let k = s.flight_limit_stiffness_nm_per_rad;
+    if k > 0.0 {
+        let w = (k / i_foot).sqrt();
+        out.push(Spring {
+            field: "flight_limit_stiffness_nm_per_rad".into(),
+            omega_rad_s: w,
+            what: format!(
+                "the flight limit torques (k {k} N m/rad on the foot, {i_foot:.4} kg m^2 about \
+                 the ankle: sqrt(k/I) = {w:.0} rad/s)"
+            ),
+            why: EXPLICIT,
+        });
+    }
+    out
+}
+
+fn time_step(s: &Scene) -> Result<(), Invalid> {
+    let dt = s.integration.dt_s;
+    for sp in springs(s) {
+        let w = sp.omega_rad_s;
+        if w * dt > MAX_OMEGA_DT {
+            let dt_max = MAX_OMEGA_DT / w;
+            return Err((
+                "integration.dt_s".into(),
+                format!(
+                    "{dt} s is too large for {}: omega dt = {:.2} exceeds {MAX_OMEGA_DT} \
+                     ({}); use dt <= {dt_max:.2e} s, or lower {}",
+                    sp.what,
+                    w * dt,
+                    sp.why,
+                    sp.field
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
