@@ -150,6 +150,13 @@ fn mutation() -> impl Strategy<Value = Mutation> {
 fn apply(text: &str, m: &Mutation) -> String {
     let lines: Vec<&str> = text.lines().collect();
     let nums = numbers(text);
+    if lines.is_empty() {
+        // Nothing left to edit line by line: the empty text (or one inserted byte) it is.
+        return match m {
+            Mutation::InsertByte(_, c) => (*c as char).to_string(),
+            _ => text.to_string(),
+        };
+    }
     match m {
         Mutation::DeleteLine(i) => {
             let i = i % lines.len();
