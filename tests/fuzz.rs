@@ -697,3 +697,77 @@ fn many_rollouts_at_extreme_settings_all_end_with_an_outcome() {
         n as usize
     );
 }
+
+#[test]
+fn a_diverged_run_says_when_where_and_what() {
+    use squatjump::engine::{real, vec2};
+    let scene = common::scene("sj_bw.ron", &[]);
+    let options = RolloutOptions {
+        stop: StopAt::Landing,
+        ..RolloutOptions::default()
+    };
+    // The thighs thrown at 10 km/s: the first step is over the 100 m/s limit.
+    let mut model = Model::build(&scene);
+    let thighs = model.handles.thighs;
+    model.world.bodies[thighs].set_linvel(vec2(1e4, 0.0), true);
+    let r = squatjump::simulate(&model, options);
+    assert_eq!(r.outcome, Outcome::Diverged);
+    let d = r.divergence.expect("a place");
+    assert_eq!(d.t_s, scene.integration.dt_s);
+    assert_eq!(d.quantity, "speed over 100 m/s");
+    assert!(d.value > 100.0, "{d:?}");
+    let s = analysis::summarize(&r);
+    assert_eq!(s.diverged_at, Some(d));
+    let json = serde_json::to_value(&s).unwrap();
+    assert_eq!(json["diverged_at"]["quantity"], "speed over 100 m/s");
+    let text = squatjump::output::human_summary(&scene, &s, &analysis::extras(&r));
+    assert!(
+        text.contains("outcome: diverged at t = 0.0004 s ("),
+        "{text}"
+    );
+    // A non-finite angular velocity of the foot.
+    let mut model = Model::build(&scene);
+    let foot = model.handles.foot;
+    model.world.bodies[foot].set_angvel(real(f64::NAN), true);
+    let r = squatjump::simulate(&model, options);
+    assert_eq!(r.outcome, Outcome::Diverged);
+    let d = r.divergence.expect("a place");
+    assert!(d.quantity.ends_with("not finite"), "{d:?}");
+    assert_eq!(d.t_s, scene.integration.dt_s);
+    // A run that jumps has no divergence, and its JSON no `diverged_at`.
+    let r = squatjump::simulate(&Model::build(&scene), options);
+    assert_eq!(r.outcome, Outcome::Jumped);
+    assert!(r.divergence.is_none());
+    let json = serde_json::to_value(analysis::summarize(&r)).unwrap();
+    assert!(json.get("diverged_at").is_none());
+}
+
+#[test]
+fn building_an_invalid_scene_in_code_is_an_error_not_a_panic() {
+    // Changed in code after loading, into an impossible value: `try_build` names the field.
+    let mut scene = common::scene("sj_bw.ron", &[]);
+    scene.subject.toe.links = 0;
+    let e = Model::try_build(&scene)
+        .err()
+        .expect("rejected")
+        .to_string();
+    assert!(
+        e.contains("subject.toe.links: must be 1 to 20, got 0"),
+        "{e}"
+    );
+    let mut scene = common::scene("sj_bw.ron", &[]);
+    scene.subject.foot.outline.clear();
+    let e = Model::try_build(&scene)
+        .err()
+        .expect("rejected")
+        .to_string();
+    assert!(e.contains("subject.foot.outline"), "{e}");
+    // `build` panics with the same message rather than building a broken world.
+    let caught = std::panic::catch_unwind(|| Model::build(&scene));
+    let message = caught.err().expect("a panic");
+    let message = message
+        .downcast_ref::<String>()
+        .cloned()
+        .unwrap_or_default();
+    assert!(message.contains("subject.foot.outline"), "{message}");
+}

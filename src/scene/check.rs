@@ -16,6 +16,9 @@ pub type Invalid = (String, String);
 /// damp the spring away.
 pub const MAX_OMEGA_DT: f64 = 2.0;
 
+/// Barbell mass above which a load is taken for a typing error, kg.
+pub const MAX_BARBELL_KG: f64 = 1000.0;
+
 /// Isometric torque above which a generator is taken for a typing error, N m (one leg; the
 /// shipped athlete's largest is 323 N m).
 pub const MAX_GENERATOR_TORQUE_NM: f64 = 10_000.0;
@@ -26,6 +29,18 @@ pub const MAX_GENERATOR_OMEGA_RAD_S: f64 = 1_000.0;
 /// The scene's physical checks, after the per-field ones have passed (so every value is
 /// finite and every mass, length and inertia positive).
 pub fn physical(s: &Scene) -> Result<(), Invalid> {
+    if let Some(b) = &s.barbell {
+        if b.mass_kg > MAX_BARBELL_KG {
+            return Err((
+                "barbell.mass_kg".into(),
+                format!(
+                    "{} kg is implausible (at most {MAX_BARBELL_KG} kg; the scenes are made for \
+                     0-200 kg)",
+                    b.mass_kg
+                ),
+            ));
+        }
+    }
     bounds(s)?;
     posture(s)?;
     time_step(s)?;
