@@ -700,7 +700,7 @@ fn many_rollouts_at_extreme_settings_all_end_with_an_outcome() {
 
 #[test]
 fn a_diverged_run_says_when_where_and_what() {
-    use squatjump::engine::{real, vec2};
+    use squatjump::engine::vec2;
     let scene = common::scene("sj_bw.ron", &[]);
     let options = RolloutOptions {
         stop: StopAt::Landing,
@@ -725,14 +725,16 @@ fn a_diverged_run_says_when_where_and_what() {
         text.contains("outcome: diverged at t = 0.0004 s ("),
         "{text}"
     );
-    // A non-finite angular velocity of the foot.
+    println!("{}", text.lines().nth(1).unwrap_or(""));
+    // A non-finite position of the upper body.
     let mut model = Model::build(&scene);
-    let foot = model.handles.foot;
-    model.world.bodies[foot].set_angvel(real(f64::NAN), true);
+    let upper = model.handles.upper_body;
+    model.world.bodies[upper].set_translation(vec2(f64::NAN, 1.0), true);
     let r = squatjump::simulate(&model, options);
     assert_eq!(r.outcome, Outcome::Diverged);
     let d = r.divergence.expect("a place");
     assert!(d.quantity.ends_with("not finite"), "{d:?}");
+    println!("{d:?}");
     assert_eq!(d.t_s, scene.integration.dt_s);
     // A run that jumps has no divergence, and its JSON no `diverged_at`.
     let r = squatjump::simulate(&Model::build(&scene), options);
