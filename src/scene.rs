@@ -991,7 +991,7 @@ pub fn validate_subject(s: &Subject) -> std::result::Result<(), Invalid> {
         finite_positive(&format!("generators.model_a.{n}.omega_max"), a.omega_max)?;
         let b = g.model_b.get(j);
         let p = format!("generators.model_b.{n}");
-        in_range(&format!("{p}.a_min"), b.a_min, 0.0, 1.0)?;
+        in_range(&format!("{p}.a_min"), b.a_min, -1.0, 1.0)?;
         finite(&format!("{p}.omega_1"), b.omega_1)?;
         finite_positive(&format!("{p}.m"), b.m)?;
         in_range(&format!("{p}.k2"), b.k2, 0.0, f64::MAX)?;
@@ -1232,6 +1232,12 @@ pub fn validate(s: &Scene) -> std::result::Result<(), Invalid> {
     ] {
         for (name, [lo, hi], min) in [("ramp_s", b.ramp_s, 1e-3), ("onset_s", b.onset_s, 0.0)] {
             let field = format!("{which}.{name}");
+            if lo > hi {
+                return Err((
+                    field,
+                    format!("the lower bound {lo} is above the upper bound {hi}"),
+                ));
+            }
             in_range(&field, lo, min, 10.0)?;
             in_range(&field, hi, lo, 10.0)?;
         }

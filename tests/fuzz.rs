@@ -473,13 +473,19 @@ fn the_reported_impossible_overrides_are_rejected_by_name() {
             "subject.foot.outline=[(0.0, 0.0), (0.2, 0.0), (0.1, 1e-9)]",
             "subject.foot.outline",
         ),
-        ("subject.generators.model_b.hip.a_min=-0.2", "a_min"),
+        (
+            "subject.generators.model_b.hip.a_min=-0.2",
+            "falls to -0.200 at omega = -omega_max",
+        ),
         ("subject.generators.model_b.hip.tmax=100.0", "tmax"),
         ("subject.generators.model_a.knee.omega_max=0", "omega_max"),
         ("subject.generators.model_a.knee.t0=1e30", "t0"),
         ("subject.toe.link_inertia_kg_m2=0", "link_inertia"),
         ("activation.timing.knee.ramp_s=0", "ramp_s"),
-        ("search_bounds.ramp_s=(0.3, 0.1)", "search_bounds.ramp_s"),
+        (
+            "search_bounds.ramp_s=(0.3, 0.1)",
+            "search_bounds.ramp_s: the lower bound 0.3 is above the upper bound 0.1",
+        ),
         (
             "optimize_bounds.onset_s=(0.05, 0.01)",
             "optimize_bounds.onset_s",

@@ -97,7 +97,7 @@ pub fn default_bounds(model: FitModel, joint: Joint, theta_meas: f64, t0_meas: f
             p("omega_max", wm.0, wm.1),
         ],
         FitModel::B => vec![
-            p("a_min", 0.0, 1.0),
+            p("a_min", -0.5, 1.0),
             p(
                 "omega_1",
                 -std::f64::consts::PI,

@@ -1,6 +1,6 @@
 //! Physical plausibility of a finished scene: the checks that need more than one value at a
 //! time (a time step against the stiffest spring, a posture against the ground, a torque
-//! surface over its whole range). [`crate::scene::validate_scene`] runs them after the
+//! surface over its whole range, typing-error guards). [`crate::scene::validate_scene`] runs them after the
 //! per-field checks, wherever a scene is finished.
 
 use std::f64::consts::{FRAC_PI_2, PI};
@@ -41,35 +41,17 @@ pub fn physical(s: &Scene) -> Result<(), Invalid> {
             ));
         }
     }
-    bounds(s)?;
     posture(s)?;
     time_step(s)?;
-    Ok(())
-}
-
-fn bounds(s: &Scene) -> Result<(), Invalid> {
-    for (which, b) in [
-        ("search_bounds", &s.search_bounds),
-        ("optimize_bounds", &s.optimize_bounds),
-    ] {
-        for (name, [lo, hi]) in [("ramp_s", b.ramp_s), ("onset_s", b.onset_s)] {
-            if lo > hi {
-                return Err((
-                    format!("{which}.{name}"),
-                    format!("the lower bound {lo} is above the upper bound {hi}"),
-                ));
-            }
-        }
-    }
     Ok(())
 }
 
 /// A subject's torque generators, past the per-field checks (field paths relative to the
 /// subject). The torque surfaces must stay finite and non-negative over every angle and velocity:
 /// omega_c > 0 and omega_max > 0 keep the hyperbola's pole at omega = -omega_c outside the
-/// concentric range; tmax >= t0 keeps the eccentric branch above t0; a_min in [0, 1] keeps the
-/// differential activation in [a_min, 1] (a negative a_min makes the eccentric torque push
-/// the joint the wrong way).
+/// concentric range; tmax >= t0 keeps the eccentric branch above t0; the differential
+/// activation (a_min in [-1, 1]) must stay >= 0 down to omega = -omega_max, else the
+/// eccentric torque pushes the joint the wrong way.
 pub fn generators(s: &Subject) -> Result<(), Invalid> {
     let g = &s.generators;
     for j in Joint::ALL {
@@ -107,13 +89,19 @@ pub fn generators(s: &Subject) -> Result<(), Invalid> {
                 return Err((field, format!("{v} is implausibly large (at most {max})")));
             }
         }
-        if !(0.0..=1.0).contains(&b.a_min) {
+        // The differential activation rises with omega; over the eccentric range down to
+        // -omega_max it is lowest at -omega_max, and must not go below zero there.
+        // (docs/model.md §6.3: a_min + (1 - a_min) / (1 + exp(-(omega - omega_1) / m)).)
+        let w = -b.omega_max.min(MAX_GENERATOR_OMEGA_RAD_S);
+        let lowest = b.a_min + (1.0 - b.a_min) / (1.0 + (-(w - b.omega_1) / b.m).exp());
+        if lowest < 0.0 {
             return Err((
                 format!("{pb}.a_min"),
                 format!(
-                    "must lie in [0, 1] (a negative lowest differential activation makes the \
-                     eccentric torque negative), got {}",
-                    b.a_min
+                    "{} makes the differential activation fall to {lowest:.3} at omega = \
+                     -omega_max ({} rad/s), so the eccentric torque turns negative inside the \
+                     range; raise a_min (any a_min >= 0 will do) or m, or lower omega_1",
+                    b.a_min, -b.omega_max
                 ),
             ));
         }
