@@ -475,7 +475,7 @@ fn the_reported_impossible_overrides_are_rejected_by_name() {
         ),
         (
             "subject.generators.model_b.hip.a_min=-0.2",
-            "falls to -0.200 at omega = -omega_max",
+            "fall to -0.200 at omega = -omega_max",
         ),
         ("subject.generators.model_b.hip.tmax=100.0", "tmax"),
         ("subject.generators.model_a.knee.omega_max=0", "omega_max"),
