@@ -1,7 +1,7 @@
 //! Physical plausibility of a finished scene: the checks that need more than one value at a
 //! time (a time step against the stiffest spring, a posture against the ground, a torque
-//! surface over its whole range, typing-error guards). [`crate::scene::validate_scene`] runs them after the
-//! per-field checks, wherever a scene is finished.
+//! surface over its whole range, typing-error guards). [`crate::scene::validate_scene`] runs
+//! them after the per-field checks, wherever a scene is finished.
 
 use std::f64::consts::{FRAC_PI_2, PI};
 
@@ -47,8 +47,8 @@ pub fn physical(s: &Scene) -> Result<(), Invalid> {
 }
 
 /// A subject's torque generators, past the per-field checks (field paths relative to the
-/// subject). The torque surfaces must stay finite and non-negative over every angle and velocity:
-/// omega_c > 0 and omega_max > 0 keep the hyperbola's pole at omega = -omega_c outside the
+/// subject). The torque surfaces must stay finite and non-negative over every angle and
+/// velocity: omega_c > 0 and omega_max > 0 keep the hyperbola's pole at omega = -omega_c outside the
 /// concentric range; tmax >= t0 keeps the eccentric branch above t0; the differential
 /// activation (a_min in [-1, 1]) must stay >= 0 down to omega = -omega_max, else the
 /// eccentric torque pushes the joint the wrong way.
