@@ -2,8 +2,8 @@
 //! SPEC 7. Pure functions of angle, angular velocity and time; no physics engine here.
 
 use crate::scene::{
-    ActivationClock, ActivationSettings, Generators, Joint, Joints, ModelAParams, ModelBParams,
-    Ramp, TorqueModel,
+    ActivationClock, ActivationSettings, Generators, Joint, ModelAParams, ModelBParams, Ramp,
+    TorqueModel,
 };
 
 /// Torque-angle factor (SPEC 6.1): `1 - k2 (theta - theta_opt)^2`, clamped to >= 0.
@@ -126,11 +126,6 @@ impl TorqueGenerators {
                 omega,
             ),
         }
-    }
-
-    /// All three activations at time t.
-    pub fn activations(&self, t: f64) -> Joints<f64> {
-        Joints::from_fn(|j| self.activation(j, t))
     }
 }
 

@@ -184,6 +184,8 @@ pub struct Rollout<'m> {
     landing: Option<usize>,
     outcome: Option<Outcome>,
     limit_flags: u8,
+    /// Limits broken inside the current toe-off candidate's confirmation window.
+    pending_limit_flags: u8,
     constraint: ConstraintErrors,
     slot_attached: bool,
     flight_range: [[f64; 2]; 3],
@@ -247,6 +249,7 @@ impl<'m> Rollout<'m> {
             landing: None,
             outcome: None,
             limit_flags: 0,
+            pending_limit_flags: 0,
             constraint: ConstraintErrors::default(),
             slot_attached: true,
             flight_range: [[0.0, 2.0 * PI], [0.0, 2.0 * PI], [-PI, PI]],
@@ -254,11 +257,6 @@ impl<'m> Rollout<'m> {
         r.kin = r.kinematics();
         r.start_com_y = r.kin.com[1];
         r
-    }
-
-    /// Row of the record at toe-off, once it happened.
-    pub fn toe_off_row(&self) -> Option<usize> {
-        self.toe_off
     }
 
     /// The latest row of the record: the state at the end of the last step, with the
@@ -588,8 +586,15 @@ impl<'m> Rollout<'m> {
         let pushing = self.t >= scene.hold_s - 1e-12;
         match self.toe_off {
             None => {
-                if pushing && self.toe_off_candidate.is_none() {
-                    self.flag_limits();
+                if pushing {
+                    // Rows inside a toe-off candidate's confirmation window are flagged
+                    // aside: they belong to the push-off only if the candidate is reset.
+                    let flags = self.limits_broken();
+                    if self.toe_off_candidate.is_none() {
+                        self.limit_flags |= flags;
+                    } else {
+                        self.pending_limit_flags |= flags;
+                    }
                 }
                 let upright = k.upper_sin > 0.0;
                 if k.com[1] < 0.5 * self.start_com_y || !upright {
@@ -599,23 +604,28 @@ impl<'m> Rollout<'m> {
                 // Toe-off: the first row after the hold whose GRF is below the threshold and
                 // after which it stays below for the confirmation window (a toe grazing the
                 // plate around the threshold does not end the push-off).
+                // The model stays in its push-off state (toe slot attached, push-off toe
+                // iterations, no flight limit torques) until the candidate is confirmed, so a
+                // reset candidate leaves no trace on the push-off.
                 if pushing && t0 >= scene.hold_s - 1e-12 {
                     if grf_y < scene.toe_off_threshold_n {
                         if self.toe_off_candidate.is_none() {
                             self.toe_off_candidate = Some(row);
-                            if self.slot_attached {
-                                probe(StepPhase::ReleaseStart);
-                                self.release_toe_slot();
-                                probe(StepPhase::ReleaseEnd);
-                            }
+                            self.pending_limit_flags = 0;
                         }
-                    } else {
-                        self.toe_off_candidate = None;
+                    } else if self.toe_off_candidate.take().is_some() {
+                        self.limit_flags |= self.pending_limit_flags;
+                        self.pending_limit_flags = 0;
                     }
                 }
                 if let Some(c) = self.toe_off_candidate {
                     if self.t - self.record[c].t >= scene.toe_off_confirm_s - 1e-12 {
                         self.toe_off = Some(c);
+                        if self.slot_attached {
+                            probe(StepPhase::ReleaseStart);
+                            self.release_toe_slot();
+                            probe(StepPhase::ReleaseEnd);
+                        }
                         if self.options.stop == StopAt::ToeOff {
                             self.outcome = Some(Outcome::Jumped);
                             return false;
@@ -649,20 +659,23 @@ impl<'m> Rollout<'m> {
         true
     }
 
-    fn flag_limits(&mut self) {
+    /// The anatomical limits (docs/model.md §8.7) that the current posture breaks, as bits.
+    fn limits_broken(&self) -> u8 {
         let a = self.kin.angle;
+        let mut flags = 0;
         if a[0] > PI {
-            self.limit_flags |= HIP_OVER_PI;
+            flags |= HIP_OVER_PI;
         }
         if a[1] > PI {
-            self.limit_flags |= KNEE_OVER_PI;
+            flags |= KNEE_OVER_PI;
         }
         if a[2] < -ANKLE_LIMIT_RAD {
-            self.limit_flags |= ANKLE_BELOW;
+            flags |= ANKLE_BELOW;
         }
         if a[2] > ANKLE_LIMIT_RAD {
-            self.limit_flags |= ANKLE_ABOVE;
+            flags |= ANKLE_ABOVE;
         }
+        flags
     }
 
     /// Toe-off: releases the toe slot, and fixes the anatomical range (SPEC 8.7) that the
