@@ -14,11 +14,13 @@ use squatjump::{load_scene, simulate, Model, Override, RolloutOptions, StopAt};
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let overrides: Vec<Override> = args
-        .chunks(2)
-        .filter(|c| c[0] == "--set")
-        .map(|c| Override::Set(c[1].clone()))
-        .collect();
+    let overrides = match parse_overrides(&args) {
+        Ok(o) => o,
+        Err(e) => {
+            eprintln!("accuracy: {e}\nusage: accuracy [--set FIELD=VALUE]...");
+            std::process::exit(2);
+        }
+    };
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
     println!("rapier scalar: {PRECISION}; overrides: {args:?}");
     println!(
@@ -26,7 +28,13 @@ fn main() {
         "scene", "h (m)", "J-Mv (%)", "gap (mm)", "toe (mm)", "steps", "ms/rollout"
     );
     for name in ["sj_bw", "sj_bw_model_a", "sj_25kg", "sj_50kg"] {
-        let scene = load_scene(&dir.join(format!("{name}.ron")), &overrides).unwrap();
+        let scene = match load_scene(&dir.join(format!("{name}.ron")), &overrides) {
+            Ok(s) => s,
+            Err(e) => {
+                eprintln!("accuracy: {e}");
+                std::process::exit(1);
+            }
+        };
         let model = Model::build(&scene);
         let opts = RolloutOptions {
             stop: StopAt::Landing,
@@ -34,7 +42,10 @@ fn main() {
         };
         let r = simulate(&model, opts);
         let s = summarize(&r);
-        let to = r.toe_off.expect("toe-off");
+        let Some(to) = r.toe_off else {
+            println!("{name:<16} no toe-off ({})", r.outcome.name());
+            continue;
+        };
         let mv = r.total_mass_kg * r.record[to].com_v[1];
         let residual = 100.0 * (net_vertical_impulse(&r, to) - mv) / mv;
         let c = r.constraint;
@@ -64,7 +75,9 @@ fn main() {
         );
     }
     // Free flight: no ground, no torques, thrown with a spin.
-    let scene = load_scene(&dir.join("sj_bw.ron"), &overrides).unwrap();
+    let Ok(scene) = load_scene(&dir.join("sj_bw.ron"), &overrides) else {
+        return;
+    };
     let model = Model::build(&scene);
     let mut r = Rollout::thrown(&model, DVec2::new(0.8, 4.0), 3.0);
     let (l0, v0) = r.momentum_about_com();
@@ -80,4 +93,20 @@ fn main() {
         100.0 * (a.y + scene.gravity_m_s2).abs() / scene.gravity_m_s2,
         100.0 * (l1 - l0) / l0
     );
+}
+
+/// `--set FIELD=VALUE` pairs; anything else, or a `--set` without its value, is an error.
+fn parse_overrides(args: &[String]) -> Result<Vec<Override>, String> {
+    let mut out = Vec::new();
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
+        match a.as_str() {
+            "--set" => match it.next() {
+                Some(v) => out.push(Override::Set(v.clone())),
+                None => return Err("`--set` needs FIELD=VALUE".into()),
+            },
+            other => return Err(format!("unknown argument `{other}`")),
+        }
+    }
+    Ok(out)
 }

@@ -8,8 +8,9 @@
 //! atomically; resuming replays the deterministic search, answering from the checkpoint,
 //! and so ends exactly where an uninterrupted run ends.
 
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 use std::path::PathBuf;
+use std::sync::{Arc, OnceLock};
 use std::time::Instant;
 
 use rand_chacha::rand_core::{Rng, SeedableRng};
@@ -402,7 +403,8 @@ pub struct SearchResult {
     pub best_score: f64,
     /// Objective calls.
     pub evaluations: usize,
-    /// Rollouts simulated (calls not answered from the cache or the checkpoint).
+    /// Rollouts simulated: one per distinct point not answered from the checkpoint (a point
+    /// asked for again, in the same batch or later, is answered from the cache).
     pub rollouts: usize,
     /// Wall time, s.
     pub wall_s: f64,
@@ -418,7 +420,10 @@ struct Stop;
 /// What the evaluator changes while it runs.
 #[derive(Default)]
 struct EvalState {
-    cache: HashMap<Vec<u64>, f64>,
+    /// Every point asked for, with its score once known. A point is entered (empty) before
+    /// its rollout starts, so a second call for it waits for that rollout instead of running
+    /// its own.
+    cache: HashMap<Vec<u64>, Arc<OnceLock<f64>>>,
     order: Vec<Vec<u64>>,
     evaluations: usize,
     rollouts: usize,
@@ -458,27 +463,42 @@ impl Evaluator<'_> {
         self.state.lock().unwrap_or_else(|p| p.into_inner())
     }
 
-    /// One objective call: from the cache, or a rollout (simulated outside the lock).
-    fn eval_one(&self, x: &[f64]) -> f64 {
-        let k = key(x);
-        let cached = self.lock().cache.get(&k).copied();
-        let s = match cached {
-            Some(s) => s,
-            None => {
-                let s = score(self.scene, self.vars, self.goal, x);
-                let mut st = self.lock();
-                if st.cache.insert(k.clone(), s).is_none() {
+    /// The score of a point: from the cache, or its rollout (simulated outside the lock, once
+    /// per point however many threads ask for it at the same time).
+    fn value(&self, x: &[f64]) -> f64 {
+        let cell = {
+            let mut st = self.lock();
+            let k = key(x);
+            match st.cache.get(&k) {
+                Some(c) => c.clone(),
+                None => {
+                    let c = Arc::new(OnceLock::new());
+                    st.cache.insert(k.clone(), c.clone());
                     st.order.push(k);
-                    st.rollouts += 1;
+                    c
                 }
-                s
             }
         };
+        *cell.get_or_init(|| {
+            let s = score(self.scene, self.vars, self.goal, x);
+            self.lock().rollouts += 1;
+            s
+        })
+    }
+
+    /// Counts one objective call of score `s` at `x` and keeps the best.
+    fn count(&self, x: &[f64], s: f64) {
         let mut st = self.lock();
         st.evaluations += 1;
         if st.best.as_ref().is_none_or(|(bx, b)| better(s, x, *b, bx)) {
             st.best = Some((x.to_vec(), s));
         }
+    }
+
+    /// One objective call: [`Evaluator::value`], counted.
+    fn eval_one(&self, x: &[f64]) -> f64 {
+        let s = self.value(x);
+        self.count(x, s);
         s
     }
 
@@ -499,9 +519,24 @@ impl Evaluator<'_> {
             return Err(Stop);
         }
         let xs = &xs[..xs.len().min(limit)];
-        let scores: Vec<f64> = self
-            .pool
-            .install(|| xs.par_iter().map(|x| self.eval_one(x)).collect());
+        // Each distinct point of the batch is simulated once (SA on a 1 ms grid proposes the
+        // same point several times in one batch); every call is then counted, in order.
+        let mut seen = HashSet::new();
+        let distinct: Vec<&Vec<f64>> = xs.iter().filter(|x| seen.insert(key(x))).collect();
+        let values: HashMap<Vec<u64>, f64> = self.pool.install(|| {
+            distinct
+                .par_iter()
+                .map(|x| (key(x), self.value(x)))
+                .collect()
+        });
+        let scores: Vec<f64> = xs
+            .iter()
+            .map(|x| {
+                let s = values[&key(x)];
+                self.count(x, s);
+                s
+            })
+            .collect();
         self.after_batch();
         Ok(scores)
     }
@@ -541,7 +576,10 @@ impl Evaluator<'_> {
             points: st
                 .order
                 .iter()
-                .map(|k| (k.iter().map(|b| f64::from_bits(*b)).collect(), st.cache[k]))
+                .filter_map(|k| {
+                    let s = *st.cache[k].get()?;
+                    Some((k.iter().map(|b| f64::from_bits(*b)).collect(), s))
+                })
                 .collect(),
         }
     }
@@ -616,6 +654,7 @@ pub fn search(
     progress: &(dyn Fn(usize, f64) + Sync),
 ) -> Result<SearchResult> {
     let start = Instant::now();
+    check_method(&options.method)?;
     let fp = fingerprint(scene, vars, goal, &options.method, options.seed);
     let mut cache = HashMap::new();
     let mut order = Vec::new();
@@ -629,7 +668,8 @@ pub fn search(
         }
         for (x, s) in &cp.points {
             let k = key(x);
-            if cache.insert(k.clone(), *s).is_none() {
+            if !cache.contains_key(&k) {
+                cache.insert(k.clone(), Arc::new(OnceLock::from(*s)));
                 order.push(k);
             }
         }
@@ -684,6 +724,49 @@ pub fn search(
         interrupted: ev.is_interrupted(),
         history: st.history.clone(),
     })
+}
+
+/// Refuses settings with which a method would never end or never move: annealing needs at
+/// least one candidate per variable, a cooling fraction strictly between 0 and 1 and
+/// 0 < t_min < t0; CMA-ES a positive finite step size and a population of at least 2.
+pub fn check_method(method: &Method) -> Result<()> {
+    let bad = |m: String| Err(Error::Output(m));
+    match *method {
+        Method::Grid { .. } => Ok(()),
+        Method::Annealing {
+            t0,
+            cooling,
+            per_variable,
+            t_min,
+        } => {
+            if per_variable == 0 {
+                return bad("--sa-per-variable must be at least 1".into());
+            }
+            if !(cooling > 0.0 && cooling < 1.0) {
+                return bad(format!(
+                    "--sa-cooling must be between 0 and 1 (exclusive), got {cooling}"
+                ));
+            }
+            if !(t_min > 0.0 && t_min.is_finite()) {
+                return bad(format!("--sa-t-min must be positive, got {t_min}"));
+            }
+            if !(t0.is_finite() && t0 > t_min) {
+                return bad(format!(
+                    "--sa-t0 must be finite and above --sa-t-min ({t_min}), got {t0}"
+                ));
+            }
+            Ok(())
+        }
+        Method::Cmaes { population, sigma } => {
+            if !(sigma > 0.0 && sigma.is_finite()) {
+                return bad(format!("--sigma must be positive, got {sigma}"));
+            }
+            if population.is_some_and(|p| p < 2) {
+                return bad("--population must be at least 2".into());
+            }
+            Ok(())
+        }
+    }
 }
 
 fn grid_axes(scene: &Scene, vars: &[Variable], step: u32, window: Option<u32>) -> Vec<Vec<f64>> {
