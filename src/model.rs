@@ -177,7 +177,12 @@ pub fn start_pose(scene: &Scene) -> StartPose {
     }
 }
 
-/// rapier's integration parameters for a scene.
+/// Most uncorrected penetration of the `Rigid` and `CompliantPlate` contact settings, m: a
+/// larger scene `integration.allowed_penetration_m` is lowered to it (docs/model.md §3.5).
+pub const RIGID_ALLOWED_PENETRATION_M: f64 = 1e-4;
+
+/// rapier's integration parameters for a scene: with the `Rigid` and `CompliantPlate`
+/// contact settings the allowed penetration is at most [`RIGID_ALLOWED_PENETRATION_M`].
 pub fn integration_parameters(scene: &Scene) -> IntegrationParameters {
     let mut p = IntegrationParameters {
         dt: real(scene.integration.dt_s),
@@ -200,7 +205,9 @@ pub fn integration_parameters(scene: &Scene) -> IntegrationParameters {
             let c = SpringCoefficients::new(real(f), 5.0);
             p.contact_softness = c;
             p.static_contact_softness = c;
-            p.normalized_allowed_linear_error = p.normalized_allowed_linear_error.min(real(1e-4));
+            p.normalized_allowed_linear_error = p
+                .normalized_allowed_linear_error
+                .min(real(RIGID_ALLOWED_PENETRATION_M));
         }
         ContactModel::Soft {
             natural_frequency_hz,
@@ -511,52 +518,5 @@ impl Model {
             toe_joint_anchors,
             max_steps,
         }
-    }
-}
-
-/// Wraps an angle to (-pi, pi].
-pub fn wrap_angle(a: f64) -> f64 {
-    let w = a.sin().atan2(a.cos());
-    if w <= -PI {
-        w + 2.0 * PI
-    } else {
-        w
-    }
-}
-
-/// Joint angles (hip, knee, ankle; SPEC 1) from the segment angles.
-pub fn joint_angles(
-    phi_foot: f64,
-    phi_shanks: f64,
-    phi_thighs: f64,
-    phi_upper: f64,
-) -> Joints<f64> {
-    Joints {
-        hip: PI + wrap_angle(phi_upper - phi_thighs),
-        knee: PI + wrap_angle(phi_shanks - phi_thighs),
-        ankle: wrap_angle(phi_shanks - phi_foot - FRAC_PI_2),
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn joint_angle_conventions_round_trip_the_start_posture() {
-        let (hip, knee, ankle) = (1.58, 1.55, -0.49);
-        let phi_s = ankle + FRAC_PI_2;
-        let phi_t = PI + phi_s - knee;
-        let phi_u = hip - PI + phi_t;
-        let j = joint_angles(0.0, phi_s, phi_t, phi_u);
-        assert!((j.hip - hip).abs() < 1e-12);
-        assert!((j.knee - knee).abs() < 1e-12);
-        assert!((j.ankle - ankle).abs() < 1e-12);
-        // Standing: all segments vertical, foot flat -> hip = knee = pi, ankle = 0.
-        let s = joint_angles(0.0, FRAC_PI_2, FRAC_PI_2, FRAC_PI_2);
-        assert!((s.hip - PI).abs() < 1e-12 && (s.knee - PI).abs() < 1e-12);
-        assert!(s.ankle.abs() < 1e-12);
-        // Shank leaning forward over the foot is dorsiflexion (negative).
-        assert!(joint_angles(0.0, FRAC_PI_2 - 0.3, FRAC_PI_2, FRAC_PI_2).ankle < 0.0);
     }
 }

@@ -3,7 +3,9 @@
 //! events (toe-off, landing) and failures (no take-off, fall, divergence) of SPEC 8.
 //!
 //! The per-step path ([`Rollout::step`]) allocates nothing: the record is preallocated and
-//! everything else lives on the stack.
+//! everything else lives on the stack. The record is sized to what the rollout can need
+//! ([`record_capacity`]); a push-off or flight longer than that grows it in the step that
+//! fills it (amortised doubling).
 
 use std::f64::consts::PI;
 
@@ -220,9 +222,45 @@ pub struct RolloutResult {
     pub gravity_m_s2: f64,
 }
 
+/// Lower end of the hip's and the knee's range kept by the flight limit torques, rad (34 deg;
+/// docs/model.md §8.7): far below any squat, so it acts only on a flight posture folding up.
+/// Not a scene field; widened to the toe-off angle when the push-off is already below it.
+pub const FLIGHT_LOWER_LIMIT_RAD: f64 = 0.6;
+
+/// Push-off time preallocated in the record past the hold, s (toe-off comes well within it:
+/// the searches' slowest timings leave the plate about 0.5 s after the hold).
+pub const RECORD_PUSH_OFF_S: f64 = 1.0;
+
+/// Flight time preallocated in the record after the push-off with [`StopAt::Landing`], s
+/// (a 1 m jump flies 0.9 s).
+pub const RECORD_FLIGHT_S: f64 = 1.0;
+
+/// Rows preallocated in the record of a rollout: up to the hold plus
+/// [`RECORD_PUSH_OFF_S`] when it stops at toe-off, plus [`RECORD_FLIGHT_S`] more when it
+/// stops at landing, the whole end time with [`StopAt::End`]; never more than the end time.
+pub fn record_capacity(model: &Model, stop: StopAt) -> usize {
+    let i = &model.scene.integration;
+    let span = match stop {
+        StopAt::ToeOff => model.scene.hold_s + RECORD_PUSH_OFF_S,
+        StopAt::Landing => model.scene.hold_s + RECORD_PUSH_OFF_S + RECORD_FLIGHT_S,
+        StopAt::End => i.end_s,
+    };
+    ((span / i.dt_s).ceil() as usize).min(model.max_steps) + 1
+}
+
+/// Rollouts started in this process.
+static STARTED: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+
+/// How many rollouts this process has started so far, on every thread (an independent count
+/// for checking a search's accounting of the simulations it ran).
+pub fn rollouts_started() -> usize {
+    STARTED.load(std::sync::atomic::Ordering::Relaxed)
+}
+
 impl<'m> Rollout<'m> {
     /// A rollout at t = 0 on a fresh clone of the model's world.
     pub fn new(model: &'m Model, options: RolloutOptions) -> Self {
+        STARTED.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         let world = model.world.clone();
         let mut r = Rollout {
             model,
@@ -231,7 +269,7 @@ impl<'m> Rollout<'m> {
             options,
             steps: 0,
             t: 0.0,
-            record: Vec::with_capacity(model.max_steps + 1),
+            record: Vec::with_capacity(record_capacity(model, options.stop)),
             kin: Kinematics {
                 angle: [0.0; 3],
                 omega: [0.0; 3],
@@ -694,9 +732,10 @@ impl<'m> Rollout<'m> {
             }
         }
         let [hip, knee, ankle] = self.kin.angle;
+        let lo = FLIGHT_LOWER_LIMIT_RAD;
         self.flight_range = [
-            [hip.min(0.6), hip.max(PI)],
-            [knee.min(0.6), knee.max(PI)],
+            [hip.min(lo), hip.max(PI)],
+            [knee.min(lo), knee.max(PI)],
             [ankle.min(-ANKLE_LIMIT_RAD), ankle.max(ANKLE_LIMIT_RAD)],
         ];
     }
@@ -773,4 +812,62 @@ fn anchor_gap(b: &RigidBodySet, a: &JointAnchors) -> f64 {
 /// Runs one rollout of a model.
 pub fn simulate(model: &Model, options: RolloutOptions) -> RolloutResult {
     Rollout::new(model, options).run()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::engine::Rotation;
+    use std::f64::consts::FRAC_PI_2;
+
+    /// The joint angles the rollout records (`kinematics`: one relative rotation per joint)
+    /// follow docs/model.md §1 from the segment angles: hip = pi + phi_upper - phi_thighs,
+    /// knee = pi + phi_shanks - phi_thighs, ankle = phi_shanks - phi_foot - pi/2; standing is
+    /// (pi, pi, 0), dorsiflexion negative, hyperextension above pi (not wrapped to -pi), and
+    /// whole turns of the segments change nothing.
+    #[test]
+    fn recorded_joint_angles_follow_the_conventions() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/sj_bw.ron");
+        let scene = crate::load_scene(&path, &[]).unwrap();
+        let model = Model::build(&scene);
+        let mut r = Rollout::new(&model, RolloutOptions::default());
+        let p = scene.start_posture;
+        for (got, want) in r
+            .kinematics()
+            .angle
+            .into_iter()
+            .zip([p.hip, p.knee, p.ankle])
+        {
+            assert!((got - want).abs() < 1e-9, "start posture: {got} vs {want}");
+        }
+        let h = &model.handles;
+        let turn = 2.0 * PI;
+        // (foot, shanks, thighs, upper) segment angles, and the joint angles they make.
+        for (phi, want) in [
+            ([0.0, FRAC_PI_2, FRAC_PI_2, FRAC_PI_2], [PI, PI, 0.0]),
+            (
+                [0.0, FRAC_PI_2 - 0.3, FRAC_PI_2, FRAC_PI_2],
+                [PI, PI - 0.3, -0.3],
+            ),
+            (
+                [0.1, FRAC_PI_2 + 0.2, FRAC_PI_2, FRAC_PI_2 + 0.3],
+                [PI + 0.3, PI + 0.2, 0.1],
+            ),
+            (
+                [0.0 + turn, 1.07 - turn, 2.6 + 2.0 * turn, 2.6 - 1.5 - turn],
+                [PI - 1.5, PI + 1.07 - 2.6, 1.07 - FRAC_PI_2],
+            ),
+        ] {
+            for (&body, a) in [h.foot, h.shanks, h.thighs, h.upper_body].iter().zip(phi) {
+                r.world.bodies[body].set_rotation(Rotation::new(real(a)), false);
+            }
+            let got = r.kinematics().angle;
+            for (j, (g, w)) in got.into_iter().zip(want).enumerate() {
+                assert!(
+                    (g - w).abs() < 1e-9,
+                    "segments {phi:?}: joint {j} {g} vs {w}"
+                );
+            }
+        }
+    }
 }

@@ -302,6 +302,10 @@ pub struct ActivationSettings {
     pub timing: Joints<Ramp>,
 }
 
+/// Most steps a scene may ask for (`integration.end_s / integration.dt_s`): a rollout
+/// records every step, about 230 bytes each.
+pub const MAX_STEPS: usize = 1_000_000;
+
 /// A contact-compliance model of the foot-ground interface (SPEC 3).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub enum ContactModel {
@@ -361,14 +365,19 @@ pub struct Integration {
     pub dt_s: f64,
     /// rapier substeps (solver iterations) per step.
     pub solver_iterations: usize,
-    /// Extra solver iterations for the light toe links only.
+    /// Extra solver iterations asked for the light toe links. rapier runs
+    /// `solver_iterations + max(additional iterations)` substeps for a whole connected island,
+    /// and every body of the model is jointed together: these are extra substeps for the
+    /// whole model (docs/model.md §8.2).
     pub toe_extra_iterations: ToeIterations,
     /// Simulated time at which a rollout ends, s.
     pub end_s: f64,
     /// Joint formulation.
     pub joints: JointKind,
     /// Penetration the contact solver leaves uncorrected, m (rapier's
-    /// `normalized_allowed_linear_error`; rapier's own default is 0.005 m).
+    /// `normalized_allowed_linear_error`; rapier's own default is 0.005 m). The `Rigid` and
+    /// `CompliantPlate` contact settings use at most `model::RIGID_ALLOWED_PENETRATION_M`
+    /// (0.1 mm) whatever this says.
     pub allowed_penetration_m: f64,
 }
 
@@ -1191,10 +1200,15 @@ pub fn validate(s: &Scene) -> std::result::Result<(), Invalid> {
         0.0,
         0.01,
     )?;
-    if i.end_s / i.dt_s > 2.0e7 {
+    // A rollout's record holds a row (about 230 bytes) per step: at most about 230 MB.
+    if i.end_s / i.dt_s > MAX_STEPS as f64 {
         return Err((
             "integration.end_s".into(),
-            "more than 20 million steps: lower end_s or raise dt_s".into(),
+            format!(
+                "{:.0} steps, more than {MAX_STEPS} (a rollout records every step): lower \
+                 end_s or raise dt_s",
+                (i.end_s / i.dt_s).ceil()
+            ),
         ));
     }
     for (which, b) in [

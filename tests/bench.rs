@@ -34,8 +34,39 @@ fn batches_are_reproducible_across_thread_counts_and_inside_the_bounds() {
     let r = report(&one, 1, one.iter().map(|t| t.wall_s).sum());
     assert_eq!(r.rollouts, 12);
     assert!(r.us_per_step > 0.0 && r.rollouts_per_s > 0.0);
-    assert!(
-        (r.us_per_step * 1e-6 * r.steps_per_s - 1.0).abs() < 1e-9,
-        "one thread: consistent"
-    );
+}
+
+/// The report's figures against values worked out by hand for three made-up rollouts on two
+/// threads: 1000, 3000 and 2000 steps, 10, 50 and 30 ms each, 0.4, 1.2 and 0.8 simulated s,
+/// 45 ms of wall time. (With the rollouts' own times as the wall time, as on one thread,
+/// `us_per_step * steps_per_s` is 1 by construction; on two threads it is the busy time over the
+/// wall time, 2 here.)
+#[test]
+fn the_report_computes_its_figures_from_the_rollouts() {
+    let t = |steps: usize, wall_s: f64, sim_s: f64| squatjump::bench::Timed {
+        steps,
+        sim_s,
+        wall_s,
+        jump_height_m: None,
+    };
+    let timed = [
+        t(1000, 0.010, 0.4),
+        t(3000, 0.050, 1.2),
+        t(2000, 0.030, 0.8),
+    ];
+    let r = report(&timed, 2, 0.045);
+    let close = |a: f64, b: f64, what: &str| {
+        assert!((a - b).abs() <= 1e-9 * b.abs(), "{what}: {a}, expected {b}")
+    };
+    assert_eq!((r.rollouts, r.threads), (3, 2));
+    close(r.rollouts_per_s, 3.0 / 0.045, "rollouts/s");
+    close(r.steps_per_s, 6000.0 / 0.045, "steps/s");
+    close(r.us_per_step, 0.090 / 6000.0 * 1e6, "us/step"); // 15 us
+    close(r.sim_s_per_wall_s, 2.4 / 0.045, "simulated s / wall s");
+    close(r.median_rollout_ms, 30.0, "median rollout");
+    close(r.rollout_ms_p10_p90[0], 10.0, "p10");
+    close(r.rollout_ms_p10_p90[1], 50.0, "p90");
+    close(r.mean_steps, 2000.0, "mean steps");
+    close(r.speedup_vs_original, 3.0 / 0.045 * 2.0, "x original");
+    close(r.us_per_step * 1e-6 * r.steps_per_s, 2.0, "busy / wall");
 }

@@ -24,15 +24,20 @@ fn free_flight_com_falls_at_g_and_angular_momentum_is_conserved() {
     let elapsed = r.t - t0;
     let a = (v1 - v0) / elapsed;
     let g = sc.gravity_m_s2;
+    // Measured (f64, dt 0.4 ms): |a_y + g| 4.4e-13 m/s^2, |a_x| 2.3e-14 m/s^2, angular
+    // momentum drift 1.7e-5 of L; the tolerances are about 3 to 5 times those.
+    let (ey, ex, dl) = ((a.y + g).abs(), a.x.abs(), ((l1 - l0) / l0).abs());
     assert!(
-        (a.y + g).abs() <= 1e-3 * g,
-        "COM vertical acceleration {} vs -{g}",
-        a.y
+        ey <= 2e-12,
+        "COM vertical acceleration off g by {ey:e} m/s^2 (measured 4.4e-13)"
     );
-    assert!(a.x.abs() <= 1e-3 * g, "COM horizontal acceleration {}", a.x);
     assert!(
-        ((l1 - l0) / l0).abs() <= 0.01,
-        "angular momentum about the COM {l0} -> {l1}"
+        ex <= 1e-13,
+        "COM horizontal acceleration {ex:e} m/s^2 (measured 2.3e-14)"
+    );
+    assert!(
+        dl <= 5e-5,
+        "angular momentum about the COM {l0} -> {l1}: drift {dl:e} (measured 1.7e-5)"
     );
 }
 
@@ -44,10 +49,13 @@ fn static_hold_carries_body_weight_and_keeps_the_posture() {
         assert_eq!(res.outcome, Outcome::NoTakeoff, "{name}");
         let w = res.total_mass_kg * res.gravity_m_s2;
         let first = res.record[0];
+        // Measured: |GRF - W| at most 5.4e-5 W (SJ+25kg), the joints within 0.0075 deg.
         for s in res.record.iter().filter(|s| s.t >= 0.05) {
+            let off = ((s.grf_y - w) / w).abs();
             assert!(
-                (s.grf_y - w).abs() <= 0.005 * w,
-                "{name}: GRF {} vs weight {w} at t = {}",
+                off <= 1.5e-4,
+                "{name}: GRF {} vs weight {w} at t = {}: {off:e} of W (measured at most \
+                 5.4e-5)",
                 s.grf_y,
                 s.t
             );
@@ -58,8 +66,8 @@ fn static_hold_carries_body_weight_and_keeps_the_posture() {
             for s in [&first, last] {
                 let moved = (s.angle[i] - start).abs().to_degrees();
                 assert!(
-                    moved < 0.1,
-                    "{name}: joint {i} moved {moved} deg by t = {}",
+                    moved < 0.02,
+                    "{name}: joint {i} moved {moved} deg by t = {} (measured at most 0.0075)",
                     s.t
                 );
             }
@@ -67,6 +75,9 @@ fn static_hold_carries_body_weight_and_keeps_the_posture() {
     }
 }
 
+/// The force plate extracts every vertical impulse (all substeps, signs, colliders): for an
+/// impulse solver this is an accounting identity, so the tolerance is a few times the
+/// rounding measured (at most 1.3e-13 of M v, SJ+50kg): a missed substep or collider fails.
 #[test]
 fn impulse_momentum_holds_over_the_push_off() {
     for name in SHIPPED {
@@ -74,24 +85,38 @@ fn impulse_momentum_holds_over_the_push_off() {
         let to = res.toe_off.expect("toe-off");
         let impulse = net_vertical_impulse(&res, to);
         let momentum = res.total_mass_kg * res.record[to].com_v[1];
+        let off = ((impulse - momentum) / momentum).abs();
         assert!(
-            ((impulse - momentum) / momentum).abs() <= 0.01,
-            "{name}: integral of (GRF - W) = {impulse} N s, M v = {momentum} N s"
+            off <= 5e-13,
+            "{name}: integral of (GRF - W) = {impulse} N s, M v = {momentum} N s: {off:e} of \
+             M v (measured at most 1.3e-13)"
         );
     }
 }
 
+/// Horizontally the plate reads the contacts' friction impulses (summed over the substeps)
+/// and the toe slot's, of which rapier keeps only the last substep, scaled to the step: the
+/// residual against M v_x measures that approximation (5.6e-5 of M v_x for SJbw, 2.2e-4
+/// Model A, 1.8e-4 SJ+25kg, 8.8e-4 SJ+50kg). Each tolerance is 3 times its measured value.
 #[test]
 fn horizontal_impulse_momentum_holds_over_the_push_off() {
-    let res = run(&scene("sj_bw.ron", &[]));
-    let to = res.toe_off.expect("toe-off");
-    let impulse: f64 = res.record[..=to].iter().map(|s| s.grf_x * res.dt).sum();
-    let momentum = res.total_mass_kg * res.record[to].com_v[0];
-    let scale = res.total_mass_kg * res.record[to].com_v[1];
-    assert!(
-        (impulse - momentum).abs() <= 0.01 * scale,
-        "integral of GRF_x = {impulse} N s, M v_x = {momentum} N s"
-    );
+    for (name, measured) in [
+        ("sj_bw.ron", 5.6e-5),
+        ("sj_bw_model_a.ron", 2.2e-4),
+        ("sj_25kg.ron", 1.8e-4),
+        ("sj_50kg.ron", 8.8e-4),
+    ] {
+        let res = run(&scene(name, &[]));
+        let to = res.toe_off.expect("toe-off");
+        let impulse: f64 = res.record[..=to].iter().map(|s| s.grf_x * res.dt).sum();
+        let momentum = res.total_mass_kg * res.record[to].com_v[0];
+        let off = ((impulse - momentum) / momentum).abs();
+        assert!(
+            off <= 3.0 * measured,
+            "{name}: integral of GRF_x = {impulse} N s, M v_x = {momentum} N s: {off:e} of \
+             M v_x (measured {measured:e})"
+        );
+    }
 }
 
 #[test]
@@ -109,9 +134,18 @@ fn halving_the_time_step_changes_jump_height_by_under_1_mm() {
     }
 }
 
+/// Largest constraint errors over a run to landing, as measured (dt 0.4 ms, 4 substeps):
+/// main joints and ball at most 5.8e-6 m; the toe's inner joints and its largest bend per
+/// scene. Gaps may reach 3 times the measured value; the bend 1.25 times (an angle cannot
+/// grow tenfold, and 90 deg is a folded toe).
 #[test]
 fn joints_hold_together_and_the_toe_never_folds() {
-    for name in SHIPPED {
+    for (name, toe_gap, bend_deg) in [
+        ("sj_bw.ron", 6.9e-5, 49.3),
+        ("sj_bw_model_a.ron", 7.0e-5, 39.1),
+        ("sj_25kg.ron", 7.6e-4, 33.6),
+        ("sj_50kg.ron", 7.6e-5, 68.9),
+    ] {
         let res = run(&scene(name, &[]));
         let c = res.constraint;
         for (j, gap) in [
@@ -120,17 +154,20 @@ fn joints_hold_together_and_the_toe_never_folds() {
             ("ankle", c.main_joint_gap_m.ankle),
             ("ball", c.ball_gap_m),
         ] {
-            assert!(gap < 1e-3, "{name}: {j} anchors {gap} m apart");
+            assert!(
+                gap < 1.75e-5,
+                "{name}: {j} anchors {gap:e} m apart (measured at most 5.8e-6)"
+            );
         }
         assert!(
-            c.toe_gap_m < 2e-3,
-            "{name}: toe joints {} m apart",
+            c.toe_gap_m < 3.0 * toe_gap,
+            "{name}: toe joints {:e} m apart (measured {toe_gap:e})",
             c.toe_gap_m
         );
+        let bend = c.toe_bend_rad.to_degrees();
         assert!(
-            c.toe_bend_rad < std::f64::consts::FRAC_PI_2,
-            "{name}: a toe joint bent {} deg",
-            c.toe_bend_rad.to_degrees()
+            bend < 1.25 * bend_deg,
+            "{name}: a toe joint bent {bend} deg (measured {bend_deg})"
         );
     }
 }
@@ -171,8 +208,10 @@ fn every_shipped_scene_jumps_and_loads_jump_lower() {
     let a = h("sj_bw_model_a.ron");
     let kg25 = h("sj_25kg.ron");
     let kg50 = h("sj_50kg.ron");
-    assert!(kg25 < bw && kg50 < bw, "bw {bw}, +25 {kg25}, +50 {kg50}");
-    assert!(bw > a, "Model B {bw} vs Model A {a}");
+    // A load jumps lower, and a heavier one lower still (same subject, same timings). Model A
+    // against Model B has no physical order (two fits of the same athlete): it must jump.
+    assert!(kg50 < kg25 && kg25 < bw, "bw {bw}, +25 {kg25}, +50 {kg50}");
+    assert!(a > 0.0, "Model A jumps {a} m");
 }
 
 #[test]
