@@ -696,6 +696,9 @@ fn match_and_optimize_report_write_a_runnable_scene_and_resume() {
     );
 }
 
+/// SIGKILL at a random moment of the run (three times), after the first checkpoint was
+/// written: the file is always a whole checkpoint, and resuming from it ends exactly where an
+/// uninterrupted run ends.
 #[test]
 fn killing_a_search_leaves_a_valid_checkpoint_to_resume_from() {
     let dir = scratch("kill");
@@ -713,36 +716,71 @@ fn killing_a_search_leaves_a_valid_checkpoint_to_resume_from() {
         "400",
         "--checkpoint-every-s",
         "0",
+        "--no-intervals",
         "--json",
     ];
+    let started = std::time::Instant::now();
     let whole = json(&args);
-    let mut child = Command::new(env!("CARGO_BIN_EXE_squatjump"))
-        .args(args)
-        .args(["--checkpoint", cp.to_str().unwrap()])
-        .stdout(std::process::Stdio::null())
-        .spawn()
-        .unwrap();
-    std::thread::sleep(std::time::Duration::from_millis(700));
-    let _ = child.kill(); // SIGKILL: no chance to clean up
-    let _ = child.wait();
-    // Whenever the kill came, the file is absent or a whole checkpoint, never half-written.
-    let resumed = if cp.exists() {
+    let whole_s = started.elapsed().as_secs_f64();
+    // A random fraction of the run, different at every test run (printed to reproduce).
+    let mut state = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .unwrap()
+        .subsec_nanos() as u64
+        | 1;
+    let mut random = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    for attempt in 0..3 {
+        let _ = std::fs::remove_file(&cp);
+        let mut child = Command::new(env!("CARGO_BIN_EXE_squatjump"))
+            .args(args)
+            .args(["--checkpoint", cp.to_str().unwrap()])
+            .stdout(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+        let t0 = std::time::Instant::now();
+        while !cp.exists() && t0.elapsed().as_secs_f64() < 60.0 {
+            std::thread::sleep(std::time::Duration::from_millis(2));
+        }
+        let to_first = t0.elapsed().as_secs_f64();
+        let delay = random() * 0.6 * (whole_s - to_first).max(0.0);
+        std::thread::sleep(std::time::Duration::from_secs_f64(delay));
+        let running = child.try_wait().unwrap().is_none();
+        let _ = child.kill(); // SIGKILL: no chance to clean up
+        let _ = child.wait();
+        assert!(
+            cp.exists(),
+            "attempt {attempt}: no checkpoint {to_first:.3} s into the run"
+        );
+        assert!(
+            running,
+            "attempt {attempt}: the search finished before the kill ({:.3} s after its first \
+             checkpoint; the whole run takes {whole_s:.3} s)",
+            delay
+        );
         let text = std::fs::read_to_string(&cp).unwrap();
         let v: serde_json::Value = serde_json::from_str(&text).expect("a whole checkpoint");
-        assert!(v["points"].is_array());
+        let saved = v["points"].as_array().expect("points").len();
+        println!(
+            "attempt {attempt}: killed {:.3} s in ({delay:.3} s after the first checkpoint), \
+             {saved} points saved",
+            t0.elapsed().as_secs_f64()
+        );
         let mut rest = args.to_vec();
         rest.extend(["--resume", cp.to_str().unwrap()]);
-        json(&rest)
-    } else {
-        json(&args)
-    };
-    assert_eq!(resumed["best_variables"], whole["best_variables"]);
-    assert_eq!(resumed["best_score"], whole["best_score"]);
-    let leftovers: Vec<_> = std::fs::read_dir(&dir)
-        .unwrap()
-        .filter_map(|e| e.ok())
-        .filter(|e| e.file_name().to_string_lossy().contains(".tmp-"))
-        .collect();
-    // A temporary file may remain only from the killed process, never a partial cp.json.
-    assert!(leftovers.len() <= 1);
+        let resumed = json(&rest);
+        assert_eq!(resumed["best_variables"], whole["best_variables"]);
+        assert_eq!(resumed["best_score"], whole["best_score"]);
+        let leftovers: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .filter_map(|e| e.ok())
+            .filter(|e| e.file_name().to_string_lossy().contains(".tmp-"))
+            .collect();
+        // A temporary file may remain only from the killed processes, never a partial cp.json.
+        assert!(leftovers.len() <= attempt + 1);
+    }
 }
