@@ -113,7 +113,8 @@ struct SearchArgs {
     /// Seed of every random draw.
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// Most evaluations (objective calls).
+    /// Most evaluations (objective calls). CMA-ES stops at the first generation boundary at
+    /// or past it, so it may evaluate up to one generation (`--population`) more.
     #[arg(long, default_value_t = 20_000)]
     budget: usize,
     /// Threads (default: the machine's cores). The result does not depend on it.

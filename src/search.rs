@@ -370,7 +370,8 @@ pub struct SearchOptions {
     pub method: Method,
     /// Seed of every random draw.
     pub seed: u64,
-    /// Most evaluations (objective calls).
+    /// Most evaluations (objective calls); CMA-ES may go up to one generation past it (it
+    /// stops at the first generation boundary at or past the budget).
     pub budget: usize,
     /// Threads of the evaluation pool.
     pub threads: usize,

@@ -9,6 +9,21 @@ use squatjump::engine::float;
 use squatjump::rollout::Rollout;
 use squatjump::{Model, Outcome, Override, RolloutOptions, StopAt};
 
+/// Largest impulse the toe's grazing after toe-off may press on the plate in the flight, as
+/// a fraction of the take-off momentum M v: 3 times the largest measured (5.8e-3, SJbw on
+/// `soft`; 2.4e-4 to 3.8e-3 elsewhere), except SJ+25kg on `soft` (0.108) and on
+/// `compliant-plate` (0.199): there the plate
+/// carries a tenth to a fifth of the take-off momentum after the detected toe-off, a known
+/// defect of toe-off detection on those settings (not yet analysed), held at 3 times its
+/// measured value so that it cannot grow unseen.
+fn flight_grazing_bound(name: &str, contact: &str) -> f64 {
+    match (name, contact) {
+        ("sj_25kg.ron", "soft") => 3.0 * 0.108,
+        ("sj_25kg.ron", "compliant-plate") => 3.0 * 0.199,
+        _ => 3.0 * 5.8e-3,
+    }
+}
+
 const SETTINGS: [&str; 4] = ["rigid", "rapier-default", "soft", "compliant-plate"];
 
 #[test]
@@ -153,17 +168,33 @@ fn centre_of_pressure_stays_under_the_foot_and_is_undefined_in_flight() {
                     );
                 }
             }
-            // In flight nothing presses on the plate: no COP, and a zero force.
+            // In flight a COP exists exactly when something presses on the plate, and what
+            // the toe's grazing after toe-off presses is a small impulse against the take-off
+            // momentum (every flight row counted, none skipped).
             let flight = res.landing.map_or(res.record.len(), |l| l);
+            let mut grazing = 0.0;
             for s in &res.record[to + 1..flight] {
-                if s.grf_y == 0.0 {
-                    assert!(
-                        s.cop_x.is_none(),
-                        "{name} {contact}: COP in flight at {}",
-                        s.t
-                    );
-                }
+                assert_eq!(
+                    s.cop_x.is_none(),
+                    s.grf_y == 0.0,
+                    "{name} {contact}: COP {:?} with GRF {} N in flight at {}",
+                    s.cop_x,
+                    s.grf_y,
+                    s.t
+                );
+                grazing += s.grf_y * res.dt;
             }
+            let momentum = res.total_mass_kg * res.record[to].com_v[1];
+            println!(
+                "{name} {contact}: flight grazing impulse {:.3e} of M v",
+                grazing / momentum
+            );
+            assert!(
+                grazing <= flight_grazing_bound(name, contact) * momentum,
+                "{name} {contact}: the flight pressed {grazing} N s on the plate, {:e} of the \
+                 take-off momentum {momentum} N s",
+                grazing / momentum
+            );
         }
     }
 }
