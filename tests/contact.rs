@@ -28,13 +28,10 @@ const SETTINGS: [&str; 4] = ["rigid", "rapier-default", "soft", "compliant-plate
 
 #[test]
 fn standing_still_the_plate_reads_body_weight_on_every_setting() {
-    // rapier's 20 Hz `soft` contact cannot hold the +50 kg model still: its light foot keeps
-    // sinking and rocking (README); every other pair settles.
+    // Every pair settles to within 0.5 % of W, SJ+50kg on rapier's 20 Hz `soft` contact too
+    // (at most 0.41 % of W from 0.2 s on, dt 0.4 ms; it used to be skipped as rocking).
     for name in ["sj_bw.ron", "sj_25kg.ron", "sj_50kg.ron"] {
         for contact in SETTINGS {
-            if name == "sj_50kg.ron" && contact == "soft" {
-                continue;
-            }
             let mut o = sets(&["hold_s=2.0", "integration.end_s=0.6"]);
             o.push(Override::Contact(contact.into()));
             let sc = scene(name, &o);
