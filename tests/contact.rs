@@ -24,6 +24,10 @@ fn flight_grazing_bound(name: &str, contact: &str) -> f64 {
     }
 }
 
+/// Most the centre of pressure may move back while it rolls to the ball, m: 3 times the
+/// largest measured (1.4 mm SJbw, 3.8 mm Model A, 0.7 mm SJ+25kg, 2.2 mm SJ+50kg).
+const ROLL_BACK_M: f64 = 0.0115;
+
 const SETTINGS: [&str; 4] = ["rigid", "rapier-default", "soft", "compliant-plate"];
 
 #[test]
@@ -219,4 +223,74 @@ fn grf_rmse_against_a_curve_is_zero_for_itself_and_the_offset_for_a_shifted_one(
         })
         .collect();
     assert!(grf_rmse(&res, &half).unwrap() < 1e-6);
+}
+
+/// On the rigid plate the centre of pressure starts under the COM, steps back towards the heel
+/// as the torques come on (12.7 mm SJbw, 0 Model A and SJ+25kg, 34.5 mm SJ+50kg; bound 3 times
+/// the largest), then rolls forward (never back by more than [`ROLL_BACK_M`]) until it reaches
+/// the ball (x = sole length, the foot's front contact vertex), where the foot pivots; it is on the
+/// ball or the toe when the model leaves the plate.
+#[test]
+fn the_centre_of_pressure_rolls_from_under_the_com_to_the_ball() {
+    for name in SHIPPED {
+        let sc = scene(name, &[]);
+        let ball = sc.subject.foot.sole_length_m;
+        let res = run(&sc);
+        let to = res.toe_off.expect("toe-off");
+        let push: Vec<_> = res.record[..to]
+            .iter()
+            .filter(|s| s.t > sc.hold_s)
+            .collect();
+        let first = push[0];
+        let start = first.cop_x.expect("COP");
+        assert!(
+            (start - first.com[0]).abs() < 2e-3 && start < ball - 0.05,
+            "{name}: COP {start} at the start of the push-off, COM x {}",
+            first.com[0]
+        );
+        let xs: Vec<f64> = push
+            .iter()
+            .map(|s| s.cop_x.expect("COP during the push-off"))
+            .collect();
+        let reach = xs
+            .iter()
+            .position(|&x| x >= ball - 1e-3)
+            .unwrap_or_else(|| panic!("{name}: COP never reached the ball"));
+        let reached = push[reach].t;
+        // First it steps back towards the heel as the torques come on, then it rolls forward
+        // from its most heel-ward point to the ball.
+        let back = (0..=reach)
+            .min_by(|&a, &b| xs[a].total_cmp(&xs[b]))
+            .unwrap();
+        assert!(
+            start - xs[back] < 0.105,
+            "{name}: COP stepped back {} m from {start}",
+            start - xs[back]
+        );
+        let mut furthest = xs[back];
+        let mut worst: f64 = 0.0;
+        for &x in &xs[back..=reach] {
+            worst = worst.max(furthest - x);
+            furthest = furthest.max(x);
+        }
+        println!(
+            "{name}: back {} then worst step back {worst}",
+            start - xs[back]
+        );
+        assert!(
+            worst <= ROLL_BACK_M,
+            "{name}: rolling to the ball the COP moved back {worst} m"
+        );
+        let last = push
+            .iter()
+            .rev()
+            .find(|s| s.grf_y > 0.5 * sc.toe_off_threshold_n)
+            .unwrap();
+        assert!(
+            last.cop_x.unwrap() >= ball - 1e-3,
+            "{name}: COP {:?} at the last loaded row (t = {}), ball at {ball} (reached at {reached})",
+            last.cop_x,
+            last.t
+        );
+    }
 }
