@@ -3,7 +3,9 @@
 //! events (toe-off, landing) and failures (no take-off, fall, divergence) of SPEC 8.
 //!
 //! The per-step path ([`Rollout::step`]) allocates nothing: the record is preallocated and
-//! everything else lives on the stack.
+//! everything else lives on the stack. The record is sized to what the rollout can need
+//! ([`record_capacity`]); a push-off or flight longer than that grows it in the step that
+//! fills it (amortised doubling).
 
 use std::f64::consts::PI;
 
@@ -254,6 +256,8 @@ pub struct Rollout<'m> {
     outcome: Option<Outcome>,
     divergence: Option<Divergence>,
     limit_flags: u8,
+    /// Limits broken inside the current toe-off candidate's confirmation window.
+    pending_limit_flags: u8,
     constraint: ConstraintErrors,
     slot_attached: bool,
     flight_range: [[f64; 2]; 3],
@@ -298,9 +302,46 @@ pub struct RolloutResult {
     pub closest_to_standing: Option<(usize, f64)>,
 }
 
+/// Lower end of the hip's and the knee's range kept by the flight limit torques, rad (34 deg;
+/// docs/model.md §8.7): far below any squat, so it acts only on a flight posture folding up.
+/// Not a scene field; widened to the toe-off angle when the push-off is already below it.
+pub const FLIGHT_LOWER_LIMIT_RAD: f64 = 0.6;
+
+/// Push-off time preallocated in the record past the hold, s (toe-off comes well within it:
+/// the searches' slowest timings leave the plate about 0.5 s after the hold).
+pub const RECORD_PUSH_OFF_S: f64 = 1.0;
+
+/// Flight time preallocated in the record after the push-off with [`StopAt::Landing`], s
+/// (a 1 m jump flies 0.9 s).
+pub const RECORD_FLIGHT_S: f64 = 1.0;
+
+/// Rows preallocated in the record of a rollout: up to the hold plus
+/// [`RECORD_PUSH_OFF_S`] when it stops at toe-off, plus [`RECORD_FLIGHT_S`] more when it
+/// stops at landing, the whole end time with [`StopAt::End`] and [`StopAt::Standing`] (a lift
+/// may take its whole end time); never more than the end time.
+pub fn record_capacity(model: &Model, stop: StopAt) -> usize {
+    let i = &model.scene.integration;
+    let span = match stop {
+        StopAt::ToeOff => model.scene.hold_s + RECORD_PUSH_OFF_S,
+        StopAt::Landing => model.scene.hold_s + RECORD_PUSH_OFF_S + RECORD_FLIGHT_S,
+        StopAt::End | StopAt::Standing(_) => i.end_s,
+    };
+    ((span / i.dt_s).ceil() as usize).min(model.max_steps) + 1
+}
+
+/// Rollouts started in this process.
+static STARTED: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+
+/// How many rollouts this process has started so far, on every thread (an independent count
+/// for checking a search's accounting of the simulations it ran).
+pub fn rollouts_started() -> usize {
+    STARTED.load(std::sync::atomic::Ordering::Relaxed)
+}
+
 impl<'m> Rollout<'m> {
     /// A rollout at t = 0 on a fresh clone of the model's world.
     pub fn new(model: &'m Model, options: RolloutOptions) -> Self {
+        STARTED.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         let world = model.world.clone();
         let mut r = Rollout {
             model,
@@ -309,7 +350,7 @@ impl<'m> Rollout<'m> {
             options,
             steps: 0,
             t: 0.0,
-            record: Vec::with_capacity(model.max_steps + 1),
+            record: Vec::with_capacity(record_capacity(model, options.stop)),
             poses: Vec::new(),
             kin: Kinematics {
                 angle: [0.0; 3],
@@ -329,6 +370,7 @@ impl<'m> Rollout<'m> {
             outcome: None,
             divergence: None,
             limit_flags: 0,
+            pending_limit_flags: 0,
             constraint: ConstraintErrors::default(),
             slot_attached: true,
             flight_range: [[0.0, 2.0 * PI], [0.0, 2.0 * PI], [-PI, PI]],
@@ -388,11 +430,6 @@ impl<'m> Rollout<'m> {
             toe_links: h.toe.len().min(MAX_TOE_LINKS) as u8,
             plate_top_y,
         }
-    }
-
-    /// Row of the record at toe-off, once it happened.
-    pub fn toe_off_row(&self) -> Option<usize> {
-        self.toe_off
     }
 
     /// The latest row of the record: the state at the end of the last step, with the
@@ -727,8 +764,15 @@ impl<'m> Rollout<'m> {
         let pushing = self.t >= scene.hold_s - 1e-12;
         match self.toe_off {
             None => {
-                if pushing && self.toe_off_candidate.is_none() {
-                    self.flag_limits();
+                if pushing {
+                    // Rows inside a toe-off candidate's confirmation window are flagged
+                    // aside: they belong to the push-off only if the candidate is reset.
+                    let flags = self.limits_broken();
+                    if self.toe_off_candidate.is_none() {
+                        self.limit_flags |= flags;
+                    } else {
+                        self.pending_limit_flags |= flags;
+                    }
                 }
                 let upright = k.upper_sin > 0.0;
                 if k.com[1] < 0.5 * self.start_com_y || !upright {
@@ -738,6 +782,9 @@ impl<'m> Rollout<'m> {
                 // Toe-off: the first row after the hold whose GRF is below the threshold and
                 // after which it stays below for the confirmation window (a toe grazing the
                 // plate around the threshold does not end the push-off).
+                // The model stays in its push-off state (toe slot attached, push-off toe
+                // iterations, no flight limit torques) until the candidate is confirmed, so a
+                // reset candidate leaves no trace on the push-off.
                 if pushing && t0 >= scene.hold_s - 1e-12 {
                     if grf_y < scene.toe_off_threshold_n {
                         if let StopAt::Standing(_) = self.options.stop {
@@ -748,14 +795,11 @@ impl<'m> Rollout<'m> {
                         }
                         if self.toe_off_candidate.is_none() {
                             self.toe_off_candidate = Some(row);
-                            if self.slot_attached {
-                                probe(StepPhase::ReleaseStart);
-                                self.release_toe_slot();
-                                probe(StepPhase::ReleaseEnd);
-                            }
+                            self.pending_limit_flags = 0;
                         }
-                    } else {
-                        self.toe_off_candidate = None;
+                    } else if self.toe_off_candidate.take().is_some() {
+                        self.limit_flags |= self.pending_limit_flags;
+                        self.pending_limit_flags = 0;
                     }
                     if let StopAt::Standing(standing) = self.options.stop {
                         let shortfall = self.standing_bar_y - self.bar_point_y();
@@ -772,6 +816,11 @@ impl<'m> Rollout<'m> {
                 if let Some(c) = self.toe_off_candidate {
                     if self.t - self.record[c].t >= scene.toe_off_confirm_s - 1e-12 {
                         self.toe_off = Some(c);
+                        if self.slot_attached {
+                            probe(StepPhase::ReleaseStart);
+                            self.release_toe_slot();
+                            probe(StepPhase::ReleaseEnd);
+                        }
                         if self.options.stop == StopAt::ToeOff {
                             self.outcome = Some(Outcome::Jumped);
                             return false;
@@ -848,20 +897,23 @@ impl<'m> Rollout<'m> {
         fastest
     }
 
-    fn flag_limits(&mut self) {
+    /// The anatomical limits (docs/model.md §8.7) that the current posture breaks, as bits.
+    fn limits_broken(&self) -> u8 {
         let a = self.kin.angle;
+        let mut flags = 0;
         if a[0] > PI {
-            self.limit_flags |= HIP_OVER_PI;
+            flags |= HIP_OVER_PI;
         }
         if a[1] > PI {
-            self.limit_flags |= KNEE_OVER_PI;
+            flags |= KNEE_OVER_PI;
         }
         if a[2] < -ANKLE_LIMIT_RAD {
-            self.limit_flags |= ANKLE_BELOW;
+            flags |= ANKLE_BELOW;
         }
         if a[2] > ANKLE_LIMIT_RAD {
-            self.limit_flags |= ANKLE_ABOVE;
+            flags |= ANKLE_ABOVE;
         }
+        flags
     }
 
     /// Toe-off: releases the toe slot, and fixes the anatomical range (SPEC 8.7) that the
@@ -880,9 +932,10 @@ impl<'m> Rollout<'m> {
             }
         }
         let [hip, knee, ankle] = self.kin.angle;
+        let lo = FLIGHT_LOWER_LIMIT_RAD;
         self.flight_range = [
-            [hip.min(0.6), hip.max(PI)],
-            [knee.min(0.6), knee.max(PI)],
+            [hip.min(lo), hip.max(PI)],
+            [knee.min(lo), knee.max(PI)],
             [ankle.min(-ANKLE_LIMIT_RAD), ankle.max(ANKLE_LIMIT_RAD)],
         ];
     }
@@ -978,4 +1031,62 @@ pub fn simulate_with_poses(model: &Model, options: RolloutOptions) -> RolloutRes
 /// Runs one rollout of a model.
 pub fn simulate(model: &Model, options: RolloutOptions) -> RolloutResult {
     Rollout::new(model, options).run()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::engine::Rotation;
+    use std::f64::consts::FRAC_PI_2;
+
+    /// The joint angles the rollout records (`kinematics`: one relative rotation per joint)
+    /// follow docs/model.md §1 from the segment angles: hip = pi + phi_upper - phi_thighs,
+    /// knee = pi + phi_shanks - phi_thighs, ankle = phi_shanks - phi_foot - pi/2; standing is
+    /// (pi, pi, 0), dorsiflexion negative, hyperextension above pi (not wrapped to -pi), and
+    /// whole turns of the segments change nothing.
+    #[test]
+    fn recorded_joint_angles_follow_the_conventions() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/sj_bw.ron");
+        let scene = crate::load_scene(&path, &[]).unwrap();
+        let model = Model::build(&scene);
+        let mut r = Rollout::new(&model, RolloutOptions::default());
+        let p = scene.start_posture;
+        for (got, want) in r
+            .kinematics()
+            .angle
+            .into_iter()
+            .zip([p.hip, p.knee, p.ankle])
+        {
+            assert!((got - want).abs() < 1e-9, "start posture: {got} vs {want}");
+        }
+        let h = &model.handles;
+        let turn = 2.0 * PI;
+        // (foot, shanks, thighs, upper) segment angles, and the joint angles they make.
+        for (phi, want) in [
+            ([0.0, FRAC_PI_2, FRAC_PI_2, FRAC_PI_2], [PI, PI, 0.0]),
+            (
+                [0.0, FRAC_PI_2 - 0.3, FRAC_PI_2, FRAC_PI_2],
+                [PI, PI - 0.3, -0.3],
+            ),
+            (
+                [0.1, FRAC_PI_2 + 0.2, FRAC_PI_2, FRAC_PI_2 + 0.3],
+                [PI + 0.3, PI + 0.2, 0.1],
+            ),
+            (
+                [0.0 + turn, 1.07 - turn, 2.6 + 2.0 * turn, 2.6 - 1.5 - turn],
+                [PI - 1.5, PI + 1.07 - 2.6, 1.07 - FRAC_PI_2],
+            ),
+        ] {
+            for (&body, a) in [h.foot, h.shanks, h.thighs, h.upper_body].iter().zip(phi) {
+                r.world.bodies[body].set_rotation(Rotation::new(real(a)), false);
+            }
+            let got = r.kinematics().angle;
+            for (j, (g, w)) in got.into_iter().zip(want).enumerate() {
+                assert!(
+                    (g - w).abs() < 1e-9,
+                    "segments {phi:?}: joint {j} {g} vs {w}"
+                );
+            }
+        }
+    }
 }
