@@ -1,18 +1,18 @@
-//! Torque generators and activation: the torque surfaces of SPEC 6 and the quintic ramps of
-//! SPEC 7. Pure functions of angle, angular velocity and time; no physics engine here.
+//! Torque generators and activation: the torque surfaces of docs/model.md §6 and the quintic ramps of
+//! docs/model.md §7. Pure functions of angle, angular velocity and time; no physics engine here.
 
 use crate::scene::{
     ActivationClock, ActivationSettings, Generators, Joint, ModelAParams, ModelBParams, Ramp,
     TorqueModel,
 };
 
-/// Torque-angle factor (SPEC 6.1): `1 - k2 (theta - theta_opt)^2`, clamped to >= 0.
+/// Torque-angle factor (docs/model.md §6.1): `1 - k2 (theta - theta_opt)^2`, clamped to >= 0.
 pub fn torque_angle(k2: f64, theta_opt: f64, theta: f64) -> f64 {
     let d = theta - theta_opt;
     (1.0 - k2 * d * d).max(0.0)
 }
 
-/// Concentric branch of the torque-velocity function (SPEC 6.2), N m, for omega >= 0;
+/// Concentric branch of the torque-velocity function (docs/model.md §6.2), N m, for omega >= 0;
 /// zero beyond omega_max.
 pub fn torque_velocity_concentric(t0: f64, omega_c: f64, omega_max: f64, omega: f64) -> f64 {
     let tc = t0 * omega_c / omega_max;
@@ -20,7 +20,7 @@ pub fn torque_velocity_concentric(t0: f64, omega_c: f64, omega_max: f64, omega: 
     (c / (omega_c + omega) - tc).max(0.0)
 }
 
-/// Yeadon's 4-parameter torque-velocity function (SPEC 6.2), N m: concentric hyperbola for
+/// Yeadon's 4-parameter torque-velocity function (docs/model.md §6.2), N m: concentric hyperbola for
 /// omega >= 0, eccentric hyperbola tending to `tmax` for omega < 0, with `k` the ratio of
 /// eccentric to concentric slope at omega = 0.
 pub fn torque_velocity(
@@ -43,7 +43,7 @@ pub fn torque_velocity(
     e / (omega_e - omega) + tmax
 }
 
-/// Differential activation (SPEC 6.3, Model B).
+/// Differential activation (docs/model.md §6.3, Model B).
 pub fn differential_activation(a_min: f64, omega_1: f64, m: f64, omega: f64) -> f64 {
     a_min + (1.0 - a_min) / (1.0 + (-(omega - omega_1) / m).exp())
 }
@@ -62,13 +62,13 @@ pub fn model_b_torque(p: &ModelBParams, k: f64, theta: f64, omega: f64) -> f64 {
         * torque_velocity(p.t0, p.tmax, p.omega_c, p.omega_max, k, omega)
 }
 
-/// The quintic smooth step of SPEC 7, `z^3 (6 z^2 - 15 z + 10)` on z clamped to [0, 1].
+/// The quintic smooth step of docs/model.md §7, `z^3 (6 z^2 - 15 z + 10)` on z clamped to [0, 1].
 pub fn quintic(z: f64) -> f64 {
     let z = z.clamp(0.0, 1.0);
     z * z * z * (z * (6.0 * z - 15.0) + 10.0)
 }
 
-/// Activation of one generator at time `t_clock` on its own clock (SPEC 7).
+/// Activation of one generator at time `t_clock` on its own clock (docs/model.md §7).
 pub fn activation(r: &Ramp, t_clock: f64) -> f64 {
     r.initial + (1.0 - r.initial) * quintic((t_clock - r.onset_s) / r.ramp_s)
 }

@@ -1,4 +1,4 @@
-//! Metrics of a finished rollout (SPEC 8.3-8.8, 16): jump height, toe-off kinematics,
+//! Metrics of a finished rollout (docs/model.md §8.3–§8.8, §16): jump height, toe-off kinematics,
 //! propulsive phase, peaks of force, torque and power, and impulse-momentum bookkeeping.
 
 use serde::Serialize;

@@ -17,7 +17,7 @@ use crate::scene::{Joints, Ramp, Scene};
 /// The original package's wall time for one rollout, s.
 pub const ORIGINAL_ROLLOUT_S: f64 = 2.0;
 
-/// A value drawn uniformly on a 1 ms grid within [lo, hi] (SPEC 10's resolution).
+/// A value drawn uniformly on a 1 ms grid within [lo, hi] (docs/model.md §10's resolution).
 fn draw_ms(rng: &mut ChaCha8Rng, [lo, hi]: [f64; 2]) -> f64 {
     let (lo_ms, hi_ms) = ((lo * 1e3).round() as u64, (hi * 1e3).round() as u64);
     let n = hi_ms.saturating_sub(lo_ms) + 1;

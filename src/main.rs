@@ -45,7 +45,7 @@ struct SceneArgs {
     /// Torque-generator model.
     #[arg(long, value_enum)]
     model: Option<ModelArg>,
-    /// Extra barbell load, kg (SPEC 4 and 15; 0 removes the barbell).
+    /// Extra barbell load, kg (docs/model.md §4 and §15; 0 removes the barbell).
     #[arg(long)]
     load: Option<f64>,
     /// Contact setting, by name (a key of the scene's `contact_settings`).
@@ -97,7 +97,7 @@ enum Until {
 enum MethodArg {
     /// Every point of a grid (exhaustive).
     Grid,
-    /// Simulated annealing (SPEC 10's original method).
+    /// Simulated annealing (docs/model.md §10's original method).
     Sa,
     /// CMA-ES.
     Cmaes,
@@ -215,7 +215,7 @@ impl ProfileArgs {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Find the activation timings whose toe-off matches the measured one (SPEC 10).
+    /// Find the activation timings whose toe-off matches the measured one (docs/model.md §10).
     Match {
         #[command(flatten)]
         search: SearchArgs,
@@ -226,7 +226,7 @@ enum Command {
         #[arg(long, value_delimiter = ',')]
         score: Vec<String>,
     },
-    /// Find the activation timings that maximise the jump height (SPEC 11).
+    /// Find the activation timings that maximise the jump height (docs/model.md §11).
     Optimize {
         #[command(flatten)]
         search: SearchArgs,

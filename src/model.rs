@@ -9,7 +9,7 @@
 //! - toe link i: origin at its proximal joint, +x towards the tip.
 //!
 //! With phi_f, phi_s, phi_t, phi_u the foot, shank, thigh and upper-body angles, the joint
-//! angles of SPEC 1 are hip = pi + phi_u - phi_t, knee = pi + phi_s - phi_t and
+//! angles of docs/model.md §1 are hip = pi + phi_u - phi_t, knee = pi + phi_s - phi_t and
 //! ankle = phi_s - phi_f - pi/2.
 //!
 //! A [`Model`] never changes during a rollout: a rollout clones its [`World`] and steps the

@@ -1,6 +1,6 @@
 //! One rollout: steps a clone of a model's world with a fixed time step, applies the hold
 //! and generator torques, measures the force plate, records every step and detects the
-//! events (toe-off, landing) and failures (no take-off, fall, divergence) of SPEC 8.
+//! events (toe-off, landing) and failures (no take-off, fall, divergence) of docs/model.md §8.
 //!
 //! The per-step path ([`Rollout::step`]) allocates nothing: the record is preallocated and
 //! everything else lives on the stack. The record is sized to what the rollout can need
@@ -153,7 +153,7 @@ impl Standing {
 /// Which torques drive the joints.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Drive {
-    /// Holding torques until `hold_s`, then the torque generators (SPEC 7).
+    /// Holding torques until `hold_s`, then the torque generators (docs/model.md §7).
     Model,
     /// No joint torques at all (passive model).
     Passive,
@@ -195,7 +195,7 @@ impl Default for RolloutOptions {
     }
 }
 
-/// Anatomical limit flags of SPEC 8.7, as bits.
+/// Anatomical limit flags of docs/model.md §8.7, as bits.
 /// A body faster than this has diverged, m/s.
 pub const MAX_SPEED_M_S: f64 = 100.0;
 
@@ -281,7 +281,7 @@ pub struct RolloutResult {
     pub toe_off: Option<usize>,
     /// Index in `record` of the landing row.
     pub landing: Option<usize>,
-    /// Anatomical limits broken during the push-off (SPEC 8.7), e.g. "knee > 180 deg".
+    /// Anatomical limits broken during the push-off (docs/model.md §8.7), e.g. "knee > 180 deg".
     pub limit_violations: Vec<String>,
     /// Largest constraint errors.
     pub constraint: ConstraintErrors,
@@ -522,7 +522,7 @@ impl<'m> Rollout<'m> {
         let b = &self.world.bodies;
         let (foot, shanks, thighs, upper) =
             (&b[h.foot], &b[h.shanks], &b[h.thighs], &b[h.upper_body]);
-        // Joint angles from relative rotations (SPEC 1; see `model`): one atan2 each.
+        // Joint angles from relative rotations (docs/model.md §1; see `model`): one atan2 each.
         let (foot_r, shanks_r, thighs_r, upper_r) = (
             foot.rotation(),
             shanks.rotation(),
@@ -576,7 +576,7 @@ impl<'m> Rollout<'m> {
         }
     }
 
-    /// Holding torques of SPEC 7: the gravitational moments of everything above each joint
+    /// Holding torques of docs/model.md §7: the gravitational moments of everything above each joint
     /// (inverse statics of the current posture), N m.
     fn holding_torques(&self) -> [f64; 3] {
         let h = &self.model.handles;
@@ -916,7 +916,7 @@ impl<'m> Rollout<'m> {
         flags
     }
 
-    /// Toe-off: releases the toe slot, and fixes the anatomical range (SPEC 8.7) that the
+    /// Toe-off: releases the toe slot, and fixes the anatomical range (docs/model.md §8.7) that the
     /// passive limit torques of the flight keep, widened to the toe-off angle where the
     /// push-off already went past it so that the limit never yanks the model.
     fn release_toe_slot(&mut self) {

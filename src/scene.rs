@@ -129,14 +129,14 @@ pub struct Toe {
     pub damping_nms_per_rad: f64,
 }
 
-/// Model A torque generator of one leg (SPEC 6.4): concentric hyperbola times a quadratic
+/// Model A torque generator of one leg (docs/model.md §6.4): concentric hyperbola times a quadratic
 /// torque-angle factor.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ModelAParams {
     /// Curvature of the torque-angle parabola, 1/rad^2.
     pub k2: f64,
-    /// Optimal joint angle, rad (SPEC 1 conventions).
+    /// Optimal joint angle, rad (docs/model.md §1 conventions).
     pub theta_opt: f64,
     /// Isometric torque, N m.
     pub t0: f64,
@@ -146,7 +146,7 @@ pub struct ModelAParams {
     pub omega_max: f64,
 }
 
-/// Model B torque generator of one leg (SPEC 6.4): Yeadon's 4-parameter torque-velocity
+/// Model B torque generator of one leg (docs/model.md §6.4): Yeadon's 4-parameter torque-velocity
 /// function, differential activation and a quadratic torque-angle factor.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -179,11 +179,11 @@ pub struct Generators {
     pub model_a: Joints<ModelAParams>,
     /// Model B parameters.
     pub model_b: Joints<ModelBParams>,
-    /// Strength factors S (SPEC 6.5).
+    /// Strength factors S (docs/model.md §6.5).
     pub strength: Joints<f64>,
-    /// Ratio k of eccentric to concentric slope at omega = 0 (SPEC 6.2).
+    /// Ratio k of eccentric to concentric slope at omega = 0 (docs/model.md §6.2).
     pub eccentric_slope_ratio: f64,
-    /// Legs lumped into one model leg (2 in SPEC 6.1).
+    /// Legs lumped into one model leg (2 in docs/model.md §6.1).
     pub legs: f64,
 }
 
@@ -229,7 +229,7 @@ pub struct Barbell {
 }
 
 impl Barbell {
-    /// The barbell of SPEC 4 and 15 for an extra load (kg): a bar alone under 20 kg, then a
+    /// The barbell of docs/model.md §4 and §15 for an extra load (kg): a bar alone under 20 kg, then a
     /// 20 kg bar plus plates whose radius grows linearly from 0.08 m (5 kg) to 0.17 m (30 kg).
     /// Returns `None` for no load.
     pub fn for_load(load_kg: f64, distance_from_hip_m: f64) -> Option<Barbell> {
@@ -257,13 +257,13 @@ impl Barbell {
 /// Which torque-generator model drives the joints.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum TorqueModel {
-    /// 5-parameter concentric model (SPEC 6.4, Model A).
+    /// 5-parameter concentric model (docs/model.md §6.4, Model A).
     A,
     /// 9-parameter model with eccentric branch and differential activation (Model B).
     B,
 }
 
-/// Origin of the activation clock (SPEC 7).
+/// Origin of the activation clock (docs/model.md §7).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum ActivationClock {
     /// The clock starts at t = 0 (the original runs): part of each ramp is spent in the hold.
@@ -282,7 +282,7 @@ impl ActivationClock {
     }
 }
 
-/// Activation timing of one generator (SPEC 7).
+/// Activation timing of one generator (docs/model.md §7).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Ramp {
@@ -308,7 +308,7 @@ pub struct ActivationSettings {
 /// records every step, about 230 bytes each.
 pub const MAX_STEPS: usize = 1_000_000;
 
-/// A contact-compliance model of the foot-ground interface (SPEC 3).
+/// A contact-compliance model of the foot-ground interface (docs/model.md §3).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub enum ContactModel {
     /// As close to rigid contact as rapier allows stably: stiff contact constraints and a
@@ -384,7 +384,7 @@ pub struct Integration {
 }
 
 /// Bounds of the activation timings that searches (and the throughput benchmark) draw from
-/// (SPEC 10, 11), s.
+/// (docs/model.md §10, §11), s.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SearchBounds {
@@ -394,7 +394,7 @@ pub struct SearchBounds {
     pub onset_s: [f64; 2],
 }
 
-/// The athlete's measured toe-off values for this condition (SPEC 9), where known.
+/// The athlete's measured toe-off values for this condition (docs/model.md §9), where known.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Targets {
@@ -544,9 +544,9 @@ pub struct SceneOf<S> {
     pub gravity_m_s2: f64,
     /// Integrator settings.
     pub integration: Integration,
-    /// Bounds of the activation timings for matching (SPEC 10) and for the benchmark.
+    /// Bounds of the activation timings for matching (docs/model.md §10) and for the benchmark.
     pub search_bounds: SearchBounds,
-    /// Bounds of the activation timings for the jump-height optimisation (SPEC 11).
+    /// Bounds of the activation timings for the jump-height optimisation (docs/model.md §11).
     pub optimize_bounds: SearchBounds,
     /// The quantities the matching score compares (docs/model.md §10).
     pub match_score: Vec<ScoreTerm>,
@@ -595,7 +595,7 @@ pub enum Override {
     Dt(f64),
     /// `--model`: the torque model.
     Model(TorqueModel),
-    /// `--load`: the extra barbell load per SPEC 4 and 15, kg (0 = none).
+    /// `--load`: the extra barbell load per docs/model.md §4 and §15, kg (0 = none).
     Load(f64),
     /// `--contact`: the name of a contact setting.
     Contact(String),
@@ -619,7 +619,7 @@ impl std::fmt::Display for Override {
 }
 
 /// Default position of a barbell on the upper-body axis when `--load` adds one to a scene
-/// that has none (SPEC 4).
+/// that has none (docs/model.md §4).
 pub const DEFAULT_BARBELL_DISTANCE_M: f64 = 0.60;
 
 fn read(path: &Path) -> Result<String> {
@@ -1095,7 +1095,7 @@ fn validate_outline(f: &Foot) -> std::result::Result<(), Invalid> {
 }
 
 /// Anatomical range of the start posture (rad): hip and knee in (0, pi], ankle within
-/// +-40 deg (SPEC 8.7).
+/// +-40 deg (docs/model.md §8.7).
 pub const ANKLE_LIMIT_RAD: f64 = 40.0 * std::f64::consts::PI / 180.0;
 
 /// Checks a scene's condition values; the error is (dotted field path, message).
@@ -1338,7 +1338,7 @@ mod tests {
 
     #[test]
     fn barbell_inertia_matches_spec_table() {
-        // SPEC 4: +25 kg -> 0.0223, +50 kg -> 0.4398 (bar 0.00625 + plates).
+        // docs/model.md §4: +25 kg -> 0.0223, +50 kg -> 0.4398 (bar 0.00625 + plates).
         let b25 = Barbell::for_load(25.0, 0.6).unwrap();
         assert!((b25.inertia_kg_m2 - 0.0223).abs() < 1e-4, "{b25:?}");
         let b50 = Barbell::for_load(50.0, 0.6).unwrap();

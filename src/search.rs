@@ -1,5 +1,5 @@
-//! Searches over activation timings: matching a measured toe-off (SPEC 10) and maximising the
-//! jump height (SPEC 11), by exhaustive grid, simulated annealing or CMA-ES.
+//! Searches over activation timings: matching a measured toe-off (docs/model.md §10) and maximising the
+//! jump height (docs/model.md §11), by exhaustive grid, simulated annealing or CMA-ES.
 //!
 //! Candidates are evaluated in parallel in batches; every random draw happens in the
 //! sequential driver and results come back in batch order, so a seed gives the same answer
@@ -36,7 +36,7 @@ pub use profile::{profile, Interval, ProfileOptions, ProfileResult};
 pub enum Goal {
     /// Minimise the matching score (docs/model.md §10) against the scene's targets over these terms.
     Match(Vec<ScoreTerm>),
-    /// Maximise the jump height (SPEC 11), 0.10 m off for an anatomical-limit violation.
+    /// Maximise the jump height (docs/model.md §11), 0.10 m off for an anatomical-limit violation.
     Optimize,
     /// Reach standing without a flight phase (docs/model.md §13): score [`lift::score`].
     Lift(crate::rollout::Standing),
@@ -339,7 +339,7 @@ pub enum Method {
         /// Half-width of the window around the scene's values, in resolutions; `None`: bounds.
         window: Option<u32>,
     },
-    /// Simulated annealing as originally used (SPEC 10), with Goffe's step-length control.
+    /// Simulated annealing as originally used (docs/model.md §10), with Goffe's step-length control.
     Annealing {
         /// Initial temperature.
         t0: f64,
@@ -843,7 +843,7 @@ fn grid(
     Ok(())
 }
 
-/// Simulated annealing (SPEC 10): from a random point; at each temperature, for each variable
+/// Simulated annealing (docs/model.md §10): from a random point; at each temperature, for each variable
 /// in turn, `per_variable` candidates that move that variable by up to its step length (a
 /// value outside the bounds is redrawn uniformly within them, on the 1 ms grid); Metropolis
 /// acceptance; the step lengths adapt to keep about half the moves accepted (Goffe et al.);

@@ -1,5 +1,5 @@
 //! The shipped scenes: each loads, and the condition files agree on everything that is not
-//! part of their condition (SPEC 4, 5, 7, 9), so that no shared value drifts between copies.
+//! part of their condition (docs/model.md §4, §5, §7, §9), so that no shared value drifts between copies.
 
 mod common;
 
@@ -56,7 +56,7 @@ fn condition_files_agree_outside_their_condition() {
 
 #[test]
 fn shipped_conditions_match_the_spec_tables() {
-    // SPEC 2: total mass 62.69 kg (42.62 + 12.67 + 5.08 + 2.07 + 5 x 0.05).
+    // docs/model.md §2: total mass 62.69 kg (42.62 + 12.67 + 5.08 + 2.07 + 5 x 0.05).
     let bw = scene("sj_bw.ron", &[]);
     assert!((bw.total_mass_kg() - 62.69).abs() < 1e-9);
     assert!(bw.barbell.is_none());
@@ -64,7 +64,7 @@ fn shipped_conditions_match_the_spec_tables() {
     let kg50 = scene("sj_50kg.ron", &[]);
     assert_eq!(kg25.barbell.unwrap().mass_kg, 25.0);
     assert_eq!(kg50.barbell.unwrap().mass_kg, 50.0);
-    // SPEC 4: the shipped barbell inertias are those of the load rule.
+    // docs/model.md §4: the shipped barbell inertias are those of the load rule.
     for s in [&kg25, &kg50] {
         let b = s.barbell.unwrap();
         let rule = squatjump::scene::Barbell::for_load(b.mass_kg, b.distance_from_hip_m).unwrap();
@@ -73,7 +73,7 @@ fn shipped_conditions_match_the_spec_tables() {
             "{b:?} vs {rule:?}"
         );
     }
-    // SPEC 5 start postures.
+    // docs/model.md §5 start postures.
     let p = |s: &squatjump::Scene| {
         (
             s.start_posture.hip,
