@@ -36,7 +36,8 @@ struct SceneArgs {
     /// The scene file (RON).
     scene: PathBuf,
     /// Use this subject file instead of the scene's subject (e.g. one built by
-    /// `squatjump subject`, or scenes/subject_athlete_toe_deg.ron, the toe read in N m/deg).
+    /// `squatjump subject`, or scenes/subject_athlete_toe_deg.ron, the toe read in N m/deg, with
+    /// `--dt 0.00015`).
     #[arg(long, value_name = "FILE")]
     subject: Option<PathBuf>,
     /// Time step, s.
@@ -60,11 +61,12 @@ struct SceneArgs {
 impl SceneArgs {
     fn overrides(&self) -> Vec<Override> {
         let mut o = Vec::new();
-        if let Some(path) = &self.subject {
-            o.push(Override::Subject(path.clone()));
-        }
+        // The time step first: a stiffer subject may need the smaller step to be valid.
         if let Some(dt) = self.dt {
             o.push(Override::Dt(dt));
+        }
+        if let Some(path) = &self.subject {
+            o.push(Override::Subject(path.clone()));
         }
         if let Some(m) = self.model {
             o.push(Override::Model(match m {

@@ -227,12 +227,15 @@ fn collapse_is_reported_as_a_fall_and_an_explosion_as_divergence() {
     let s = summarize(&run(&weak));
     assert_eq!(s.outcome, Outcome::Fell);
     assert!(s.jump_height_m.is_none() && s.toe_off_time_s.is_none());
-    // Absurd strength: bodies exceed 100 m/s within a step of the release.
-    let wild = scene(
-        "sj_bw.ron",
-        &sets(&["subject.generators.strength=(hip: 1e4, knee: 1e4, ankle: 1e4)"]),
-    );
-    let s = summarize(&run(&wild));
+    // An explosion: the thighs thrown at 10 km/s exceed 100 m/s in the first step. (An absurd
+    // strength such as 1e4 no longer passes validation.)
+    let mut model = Model::build(&scene("sj_bw.ron", &[]));
+    let thighs = model.handles.thighs;
+    model.world.bodies[thighs].set_linvel(squatjump::engine::vec2(1e4, 0.0), true);
+    let s = summarize(&squatjump::simulate(
+        &model,
+        squatjump::RolloutOptions::default(),
+    ));
     assert_eq!(s.outcome, Outcome::Diverged);
     for v in [
         s.jump_height_m,

@@ -131,11 +131,13 @@ fn shipped_ramps_are_the_published_rise_times_plus_the_hold_and_inside_the_bound
 #[test]
 fn the_degree_reading_of_the_toe_differs_only_in_its_spring() {
     let rad = scene("sj_bw.ron", &[]);
+    // The stiffer toe needs a step of at most 0.17 ms (validation says so): the step first.
     let deg = scene(
         "sj_bw.ron",
-        &[squatjump::Override::Subject(common::scene_path(
-            "subject_athlete_toe_deg.ron",
-        ))],
+        &[
+            squatjump::Override::Dt(0.00015),
+            squatjump::Override::Subject(common::scene_path("subject_athlete_toe_deg.ron")),
+        ],
     );
     assert_eq!(deg.subject.toe.stiffness_nm_per_rad, 57.30);
     assert_eq!(deg.subject.toe.damping_nms_per_rad, 5.730);

@@ -398,9 +398,13 @@ fn cmaes_reaches_the_annealing_best_with_fewer_evaluations_on_sjbw_matching() {
 
 #[test]
 fn a_run_that_does_not_jump_scores_a_finite_failure() {
+    // So weak that it collapses (an absurd strength that explodes no longer passes validation).
     let sc = scene(
         "sj_bw.ron",
-        &common::sets(&["subject.generators.strength=(hip: 1e4, knee: 1e4, ankle: 1e4)"]),
+        &common::sets(&[
+            "subject.generators.strength=(hip: 0.01, knee: 0.01, ankle: 0.01)",
+            "integration.end_s=0.6",
+        ]),
     );
     for goal in [Goal::Match(TERMS.to_vec()), Goal::Optimize] {
         let vars = search::variables(&sc, &goal, false);
