@@ -492,6 +492,25 @@ impl SearchArgs {
     }
 }
 
+/// The scene with a goal's timing variables set from a result's `timings` (name -> value, s).
+fn with_timings(
+    scene: &squatjump::Scene,
+    goal: &Goal,
+    timings: &std::collections::BTreeMap<String, f64>,
+) -> anyhow::Result<squatjump::Scene> {
+    let vars = search::variables(scene, goal, false);
+    let x = vars
+        .iter()
+        .map(|v| {
+            timings
+                .get(&v.name)
+                .copied()
+                .ok_or_else(|| anyhow::anyhow!("the result has no `{}`", v.name))
+        })
+        .collect::<anyhow::Result<Vec<f64>>>()?;
+    Ok(search::apply(scene, &vars, &x))
+}
+
 /// `loads --report DIR`: the best run at the lightest load that jumped (figure and plots),
 /// and the load–height points with the regression line and the zero-height load.
 fn loads_report(
@@ -505,20 +524,7 @@ fn loads_report(
         .find(|p| p.jump_height_m.is_some())
         .ok_or_else(|| RunFailed("--report: no load jumped, so there is nothing to show".into()))?;
     let loaded = predict::with_load(sc, first.load_kg);
-    let vars = search::variables(&loaded, &Goal::Optimize, false);
-    let x = vars
-        .iter()
-        .map(|v| {
-            first.timings.get(&v.name).copied().ok_or_else(|| {
-                anyhow::anyhow!(
-                    "--report: the {} kg point has no `{}`",
-                    first.load_kg,
-                    v.name
-                )
-            })
-        })
-        .collect::<anyhow::Result<Vec<f64>>>()?;
-    let best_scene = search::apply(&loaded, &vars, &x);
+    let best_scene = with_timings(&loaded, &Goal::Optimize, &first.timings)?;
     let best = squatjump::rollout::simulate_with_poses(&Model::build(&best_scene), landing());
     let points: Vec<(f64, f64)> = report
         .points
@@ -568,16 +574,7 @@ fn one_rep_max_report(
     };
     let mut loaded = predict::with_load(sc, kg);
     loaded.search_bounds = options.bounds;
-    let vars = search::variables(&loaded, &Goal::Lift(options.standing), false);
-    let x = vars
-        .iter()
-        .map(|v| {
-            t.get(&v.name)
-                .copied()
-                .ok_or_else(|| anyhow::anyhow!("--report: the lift has no `{}`", v.name))
-        })
-        .collect::<anyhow::Result<Vec<f64>>>()?;
-    let best_scene = search::apply(&loaded, &vars, &x);
+    let best_scene = with_timings(&loaded, &Goal::Lift(options.standing), t)?;
     let lift = squatjump::rollout::simulate_with_poses(
         &Model::build(&best_scene),
         RolloutOptions {
@@ -1145,9 +1142,7 @@ fn run() -> anyhow::Result<()> {
             {
                 let mut loaded = predict::with_load(&sc, kg);
                 loaded.search_bounds = options.bounds;
-                let vars = search::variables(&loaded, &Goal::Lift(options.standing), false);
-                let x: Vec<f64> = vars.iter().map(|v| t[&v.name]).collect();
-                let best = search::apply(&loaded, &vars, &x);
+                let best = with_timings(&loaded, &Goal::Lift(options.standing), t)?;
                 output::write_atomic(path, squatjump::scene::to_ron(&best)?.as_bytes())?;
             }
             if search.json {
