@@ -4,31 +4,10 @@
 
 mod common;
 
-use common::{run, scene, sets};
+use common::{annealing, run, scene, search_options, sets};
 use squatjump::analysis::summarize;
-use squatjump::search::{self, Goal, Method, ScoreTerm, SearchOptions};
+use squatjump::search::{self, Goal, Method, ScoreTerm};
 use squatjump::{simulate, Model, RolloutOptions, StopAt};
-
-fn options(method: Method, budget: usize) -> SearchOptions {
-    SearchOptions {
-        method,
-        seed: 5,
-        budget,
-        threads: 1,
-        checkpoint: None,
-        resume: None,
-        stop_after: None,
-    }
-}
-
-fn annealing(per_variable: usize, cooling: f64, t_min: f64) -> Method {
-    Method::Annealing {
-        t0: 10.0,
-        cooling,
-        per_variable,
-        t_min,
-    }
-}
 
 /// With a debounce (`toe_off_confirm_s` > 0), a GRF that dips below the threshold and comes
 /// back must leave the push-off untouched: the toe slot stays on, the push-off toe iterations
@@ -140,9 +119,15 @@ fn annealing_settings_that_never_end_are_refused() {
             "--sigma",
         ),
     ] {
-        let e = search::search(&sc, &vars, &goal, &options(method.clone(), 100), &|_, _| {})
-            .err()
-            .unwrap_or_else(|| panic!("{method:?} was accepted"));
+        let e = search::search(
+            &sc,
+            &vars,
+            &goal,
+            &search_options(method.clone(), 100, 1),
+            &|_, _| {},
+        )
+        .err()
+        .unwrap_or_else(|| panic!("{method:?} was accepted"));
         assert!(e.to_string().contains(says), "{method:?}: {e}");
     }
 }

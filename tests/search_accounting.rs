@@ -5,30 +5,9 @@
 
 mod common;
 
-use common::scene;
+use common::{annealing, scene, search_options};
 use squatjump::rollout::rollouts_started;
-use squatjump::search::{self, Goal, Method, SearchOptions};
-
-fn options(method: Method, budget: usize) -> SearchOptions {
-    SearchOptions {
-        method,
-        seed: 5,
-        budget,
-        threads: 4,
-        checkpoint: None,
-        resume: None,
-        stop_after: None,
-    }
-}
-
-fn annealing(per_variable: usize, cooling: f64, t_min: f64) -> Method {
-    Method::Annealing {
-        t0: 10.0,
-        cooling,
-        per_variable,
-        t_min,
-    }
-}
+use squatjump::search::{self, Goal};
 
 /// Simulated annealing on the 1 ms grid proposes the same point several times within one
 /// batch; each distinct point must be simulated once, and `rollouts` must be the number of
@@ -43,7 +22,7 @@ fn each_distinct_point_is_simulated_once_and_rollouts_counts_them() {
         &sc,
         &vars,
         &goal,
-        &options(annealing(20, 0.1, 0.01), 200),
+        &search_options(annealing(20, 0.1, 0.01), 200, 4),
         &|_, _| {},
     )
     .unwrap();

@@ -3,6 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
+use squatjump::search::{Method, SearchOptions};
 use squatjump::{load_scene, Model, Override, RolloutOptions, RolloutResult, Scene, StopAt};
 
 /// The shipped scenes.
@@ -51,4 +52,27 @@ pub fn scratch(name: &str) -> PathBuf {
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
     d
+}
+
+/// Search options of the tests: seed 5, no checkpoint, no resume, no early stop.
+pub fn search_options(method: Method, budget: usize, threads: usize) -> SearchOptions {
+    SearchOptions {
+        method,
+        seed: 5,
+        budget,
+        threads,
+        checkpoint: None,
+        resume: None,
+        stop_after: None,
+    }
+}
+
+/// Simulated annealing from T0 = 10 with these settings.
+pub fn annealing(per_variable: usize, cooling: f64, t_min: f64) -> Method {
+    Method::Annealing {
+        t0: 10.0,
+        cooling,
+        per_variable,
+        t_min,
+    }
 }
