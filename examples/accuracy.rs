@@ -79,19 +79,16 @@ fn main() {
         return;
     };
     let model = Model::build(&scene);
-    let mut r = Rollout::thrown(&model, DVec2::new(0.8, 4.0), 3.0);
-    let (l0, v0) = r.momentum_about_com();
-    let t0 = r.t;
-    for _ in 0..600 {
-        r.step();
-    }
-    let (l1, v1) = r.momentum_about_com();
-    let a = (v1 - v0) / (r.t - t0);
+    let Some((a, drift)) = Rollout::free_flight_drift(&model, DVec2::new(0.8, 4.0), 3.0, 600)
+    else {
+        println!("free flight: ended early");
+        return;
+    };
     println!(
-        "free flight 0.3 s: COM acceleration error {:.2e} m/s^2 ({:.4} % of g), angular momentum drift {:.4} %",
+        "free flight, 600 steps: COM acceleration error {:.2e} m/s^2 ({:.4} % of g), angular momentum drift {:.4} %",
         (a.y + scene.gravity_m_s2).abs().max(a.x.abs()),
         100.0 * (a.y + scene.gravity_m_s2).abs() / scene.gravity_m_s2,
-        100.0 * (l1 - l0) / l0
+        100.0 * drift
     );
 }
 

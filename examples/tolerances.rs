@@ -74,18 +74,15 @@ fn main() {
     }
     let sc = ld("sj_bw.ron", &["integration.end_s=0.4"]);
     let model = Model::build(&sc);
-    let mut r = Rollout::thrown(&model, DVec2::new(0.8, 4.0), 3.0);
-    let (l0, v0) = r.momentum_about_com();
-    let t0 = r.t;
-    for _ in 0..600 {
-        r.step();
-    }
-    let (l1, v1) = r.momentum_about_com();
-    let a = (v1 - v0) / (r.t - t0);
+    let Some((a, drift)) = Rollout::free_flight_drift(&model, DVec2::new(0.8, 4.0), 3.0, 600)
+    else {
+        println!("flight: ended early");
+        return;
+    };
     println!(
         "flight: ay+g {:.3e} ax {:.3e} dL/L {:.3e}",
         a.y + sc.gravity_m_s2,
         a.x,
-        (l1 - l0) / l0
+        drift
     );
 }

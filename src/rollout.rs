@@ -488,6 +488,28 @@ impl<'m> Rollout<'m> {
         r
     }
 
+    /// Steps a [`Rollout::thrown`] model `steps` times and returns the mean COM acceleration
+    /// over them (m/s^2; gravity alone in an exact integrator) and the relative change of the
+    /// angular momentum about the COM (0 in an exact one), or `None` if the rollout ended
+    /// before `steps`.
+    pub fn free_flight_drift(
+        model: &'m Model,
+        v: DVec2,
+        omega: f64,
+        steps: usize,
+    ) -> Option<(DVec2, f64)> {
+        let mut r = Rollout::thrown(model, v, omega);
+        let (l0, v0) = r.momentum_about_com();
+        let t0 = r.t;
+        for _ in 0..steps {
+            if !r.step() {
+                return None;
+            }
+        }
+        let (l1, v1) = r.momentum_about_com();
+        Some(((v1 - v0) / (r.t - t0), (l1 - l0) / l0))
+    }
+
     /// Removes the ground and the toe slot (for free-flight experiments).
     pub fn detach_from_ground(&mut self) {
         let h = &self.model.handles;

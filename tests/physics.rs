@@ -13,20 +13,12 @@ use squatjump::{Model, Outcome};
 fn free_flight_com_falls_at_g_and_angular_momentum_is_conserved() {
     let sc = scene("sj_bw.ron", &sets(&["integration.end_s=0.4"]));
     let model = Model::build(&sc);
-    let mut r = Rollout::thrown(&model, DVec2::new(0.8, 4.0), 3.0);
-    let (l0, v0) = r.momentum_about_com();
-    let t0 = r.t;
-    let steps = 600;
-    for _ in 0..steps {
-        assert!(r.step(), "free flight ended early");
-    }
-    let (l1, v1) = r.momentum_about_com();
-    let elapsed = r.t - t0;
-    let a = (v1 - v0) / elapsed;
+    let (a, drift) = Rollout::free_flight_drift(&model, DVec2::new(0.8, 4.0), 3.0, 600)
+        .expect("free flight ended early");
     let g = sc.gravity_m_s2;
     // Measured (f64, dt 0.4 ms): |a_y + g| 4.4e-13 m/s^2, |a_x| 2.3e-14 m/s^2, angular
     // momentum drift 1.7e-5 of L; the tolerances are about 3 to 5 times those.
-    let (ey, ex, dl) = ((a.y + g).abs(), a.x.abs(), ((l1 - l0) / l0).abs());
+    let (ey, ex, dl) = ((a.y + g).abs(), a.x.abs(), drift.abs());
     assert!(
         ey <= 2e-12,
         "COM vertical acceleration off g by {ey:e} m/s^2 (measured 4.4e-13)"
@@ -37,7 +29,7 @@ fn free_flight_com_falls_at_g_and_angular_momentum_is_conserved() {
     );
     assert!(
         dl <= 5e-5,
-        "angular momentum about the COM {l0} -> {l1}: drift {dl:e} (measured 1.7e-5)"
+        "angular momentum about the COM drifts by {dl:e} of itself (measured 1.7e-5)"
     );
 }
 
