@@ -60,7 +60,12 @@ fn batches(c: &mut Criterion) {
     g.throughput(Throughput::Elements(64));
     g.sample_size(10);
     for threads in [1, 2] {
-        for (label, from_hold) in [("rerun-hold", false), ("hold-snapshot", true)] {
+        use squatjump::bench::Start;
+        for (label, start) in [
+            ("rerun-hold", Start::FromZero),
+            ("hold-snapshot", Start::FromHold),
+            ("16-per-world", Start::Together(16)),
+        ] {
             g.bench_function(format!("{threads}-thread/{label}"), |b| {
                 b.iter(|| {
                     squatjump::bench::run_batch_with(
@@ -68,7 +73,7 @@ fn batches(c: &mut Criterion) {
                         &timings,
                         threads,
                         StopAt::ToeOff,
-                        from_hold,
+                        start,
                         &|| {},
                     )
                     .unwrap()
@@ -81,6 +86,15 @@ fn batches(c: &mut Criterion) {
     let m = Model::build(&scene);
     c.bench_function("setup/hold_snapshot", |b| {
         b.iter(|| black_box(squatjump::rollout::HoldSnapshot::new(&m).unwrap().steps()))
+    });
+    c.bench_function("setup/hold_snapshot_16_per_world", |b| {
+        b.iter(|| {
+            black_box(
+                squatjump::rollout::BatchSnapshot::new(&m, 16)
+                    .unwrap()
+                    .copies(),
+            )
+        })
     });
 }
 

@@ -11,7 +11,7 @@ use serde::Serialize;
 
 use crate::error::{Error, Result};
 use crate::model::Model;
-use crate::rollout::{simulate, HoldSnapshot, RolloutOptions, StopAt};
+use crate::rollout::{simulate, BatchError, BatchSnapshot, HoldSnapshot, RolloutOptions, StopAt};
 use crate::scene::{Joints, Ramp, Scene};
 
 /// The original package's wall time for one rollout, s.
@@ -67,28 +67,49 @@ pub fn run_batch(
     stop: StopAt,
     tick: &(dyn Fn() + Sync),
 ) -> Result<Vec<Timed>> {
-    run_batch_with(scene, timings, threads, stop, false, tick)
+    run_batch_with(scene, timings, threads, stop, Start::FromZero, tick)
 }
 
-/// [`run_batch`], optionally starting every rollout from one [`HoldSnapshot`] of the scene
-/// (`from_hold`): the hold is simulated once (its wall time is not in any rollout's
-/// `wall_s`), each rollout's `steps` are the steps it took itself (the push-off and after),
-/// and `sim_s` is still the rollout's whole simulated time (hold included). The results are
-/// bit-identical to [`run_batch`]'s.
+/// How [`run_batch_with`] starts its rollouts. The results are bit-identical whichever it is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Start {
+    /// Each rollout from t = 0 in a clone of its model's world.
+    FromZero,
+    /// Each rollout from one [`HoldSnapshot`] of the scene: the hold is simulated once (its
+    /// wall time is not in any rollout's `wall_s`), and each rollout's `steps` are the steps it
+    /// took itself (the push-off and after); `sim_s` is still its whole simulated time.
+    FromHold,
+    /// From the hold, this many rollouts at a time stepped in one world
+    /// ([`BatchSnapshot`]); each rollout's `wall_s` is its group's wall time over the
+    /// group's size. Scenes that cannot be batched (a compliant plate, multibody joints)
+    /// run as `FromHold`.
+    Together(usize),
+}
+
+/// [`run_batch`], with the rollouts started as `start` says.
 pub fn run_batch_with(
     scene: &Scene,
     timings: &[Joints<Ramp>],
     threads: usize,
     stop: StopAt,
-    from_hold: bool,
+    start: Start,
     tick: &(dyn Fn() + Sync),
 ) -> Result<Vec<Timed>> {
-    let snapshot = if from_hold {
-        let snap = HoldSnapshot::new(&Model::try_build(scene)?)
-            .map_err(|e| Error::Output(format!("hold snapshot: {e}")))?;
-        Some(snap)
-    } else {
-        None
+    let base = || -> Result<Model> { Model::try_build(scene) };
+    let snapshot = match start {
+        Start::FromZero => None,
+        Start::FromHold | Start::Together(_) => Some(
+            HoldSnapshot::new(&base()?)
+                .map_err(|e| Error::Output(format!("hold snapshot: {e}")))?,
+        ),
+    };
+    let together = match start {
+        Start::Together(k) if k > 1 => match BatchSnapshot::new(&base()?, k) {
+            Ok(b) => Some(b),
+            Err(BatchError::NotCopyable) => None,
+            Err(e) => return Err(Error::Output(format!("batch of {k}: {e}"))),
+        },
+        _ => None,
     };
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
@@ -98,32 +119,59 @@ pub fn run_batch_with(
         stop,
         ..RolloutOptions::default()
     };
+    let skipped = snapshot.as_ref().map_or(0, |s| s.steps().0);
+    let model_of = |timing: &Joints<Ramp>| {
+        let mut sc = scene.clone();
+        sc.activation.timing = *timing;
+        Model::build(&sc)
+    };
+    let timed = |result: &crate::rollout::RolloutResult, wall_s: f64| Timed {
+        steps: result.steps - skipped,
+        sim_s: result.steps as f64 * result.dt,
+        wall_s,
+        jump_height_m: crate::analysis::summarize(result).jump_height_m,
+    };
+    if let Some(batch) = &together {
+        let groups: Vec<&[Joints<Ramp>]> = timings.chunks(batch.copies()).collect();
+        let done: Vec<Vec<Timed>> = pool.install(|| {
+            groups
+                .par_iter()
+                .map(|group| {
+                    let start = Instant::now();
+                    let models: Vec<Model> = group.iter().map(model_of).collect();
+                    let refs: Vec<&Model> = models.iter().collect();
+                    let results = batch
+                        .run(&refs, options)
+                        .expect("same scene, other timings");
+                    let wall_s = start.elapsed().as_secs_f64() / group.len() as f64;
+                    results
+                        .iter()
+                        .map(|r| {
+                            tick();
+                            timed(r, wall_s)
+                        })
+                        .collect()
+                })
+                .collect()
+        });
+        return Ok(done.into_iter().flatten().collect());
+    }
     Ok(pool.install(|| {
         timings
             .par_iter()
             .map(|timing| {
                 let start = Instant::now();
-                let mut sc = scene.clone();
-                sc.activation.timing = *timing;
-                let model = Model::build(&sc);
-                let (result, skipped) = match &snapshot {
-                    None => (simulate(&model, options), 0),
-                    Some(snap) => {
-                        let r = snap
-                            .rollout(&model, options)
-                            .expect("same scene, other timings");
-                        (r.run(), snap.steps().0)
-                    }
+                let model = model_of(timing);
+                let result = match &snapshot {
+                    None => simulate(&model, options),
+                    Some(snap) => snap
+                        .rollout(&model, options)
+                        .expect("same scene, other timings")
+                        .run(),
                 };
                 let wall_s = start.elapsed().as_secs_f64();
-                let summary = crate::analysis::summarize(&result);
                 tick();
-                Timed {
-                    steps: result.steps - skipped,
-                    sim_s: result.steps as f64 * result.dt,
-                    wall_s,
-                    jump_height_m: summary.jump_height_m,
-                }
+                timed(&result, wall_s)
             })
             .collect()
     }))

@@ -60,6 +60,7 @@ fn run() -> anyhow::Result<()> {
             until,
             seed,
             rerun_hold,
+            per_world,
             json,
         } => {
             let sc = squatjump::load_scene(&scene.scene, &scene.overrides())?;
@@ -75,8 +76,17 @@ fn run() -> anyhow::Result<()> {
             let timings = bench::draw_timings(&sc, rollouts, seed);
             let bar = progress(rollouts as u64, "rollouts");
             let start = std::time::Instant::now();
+            anyhow::ensure!(
+                !(rerun_hold && per_world.is_some_and(|k| k > 1)),
+                "--rerun-hold steps each rollout in its own world: it takes no --per-world over 1"
+            );
+            let start_at = match (rerun_hold, per_world.unwrap_or(16)) {
+                (true, _) => bench::Start::FromZero,
+                (false, 1) => bench::Start::FromHold,
+                (false, k) => bench::Start::Together(k as usize),
+            };
             let timed =
-                bench::run_batch_with(&sc, &timings, threads, stop, !rerun_hold, &|| bar.inc(1))?;
+                bench::run_batch_with(&sc, &timings, threads, stop, start_at, &|| bar.inc(1))?;
             let wall = start.elapsed().as_secs_f64();
             bar.finish_and_clear();
             let report = bench::report(&timed, threads, wall);

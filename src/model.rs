@@ -47,6 +47,129 @@ pub struct World {
     pub ccd: CCDSolver,
 }
 
+impl World {
+    /// An empty world (no bodies, colliders or joints).
+    pub fn empty() -> World {
+        World {
+            bodies: RigidBodySet::new(),
+            colliders: ColliderSet::new(),
+            impulse_joints: ImpulseJointSet::new(),
+            multibody_joints: MultibodyJointSet::new(),
+            soft_bodies: SoftBodySet::default(),
+            islands: IslandManager::new(),
+            broad_phase: BroadPhaseBvh::new(),
+            narrow_phase: NarrowPhase::new(),
+            ccd: CCDSolver::new(),
+        }
+    }
+
+    /// One rapier pipeline step of everything in the world, with the model's gravity and
+    /// integration parameters.
+    pub fn step(&mut self, pipeline: &mut PhysicsPipeline, model: &Model) {
+        pipeline.step(
+            model.gravity,
+            &model.params,
+            &mut self.islands,
+            &mut self.broad_phase,
+            &mut self.narrow_phase,
+            &mut self.bodies,
+            &mut self.colliders,
+            &mut self.impulse_joints,
+            &mut self.multibody_joints,
+            &mut self.soft_bodies,
+            &mut self.ccd,
+            &(),
+            &(),
+        );
+    }
+
+    /// One world holding `copies` copies of a model's world at t = 0, on one shared ground,
+    /// and where each copy is. The model's parts collide only with the ground, so the copies
+    /// never touch one another and each is an island of its own. `None` when the model
+    /// cannot be copied so: multibody joints, or a compliant plate (a body of each copy that
+    /// every copy's feet would touch).
+    pub fn with_copies(model: &Model, copies: usize) -> Option<(World, Vec<Placement>)> {
+        let src = &model.world;
+        let h = &model.placement.handles;
+        if h.plate.is_some() || src.multibody_joints.iter().next().is_some() {
+            return None;
+        }
+        let mut w = World::empty();
+        let mut ground = std::collections::HashMap::new();
+        let mut places = Vec::with_capacity(copies);
+        for _ in 0..copies {
+            let mut body = std::collections::HashMap::new();
+            let mut collider = std::collections::HashMap::new();
+            for (handle, rb) in src.bodies.iter() {
+                let shared = rb.is_fixed();
+                let new = match ground.get(&handle) {
+                    Some(&g) if shared => g,
+                    _ => {
+                        let n = w.bodies.insert(rb.clone());
+                        for &c in rb.colliders() {
+                            let nc = w.colliders.insert_with_parent(
+                                src.colliders[c].clone(),
+                                n,
+                                &mut w.bodies,
+                            );
+                            collider.insert(c, nc);
+                        }
+                        if shared {
+                            ground.insert(handle, n);
+                        }
+                        n
+                    }
+                };
+                body.insert(handle, new);
+            }
+            let mut slot = None;
+            for (jh, j) in src.impulse_joints.iter() {
+                let n = w
+                    .impulse_joints
+                    .insert(body[&j.body1()], body[&j.body2()], j.data, true);
+                if jh == h.toe_slot {
+                    slot = Some(n);
+                }
+            }
+            let b = |x: &RigidBodyHandle| body[x];
+            let anchors = |a: &JointAnchors| JointAnchors {
+                body1: body[&a.body1],
+                body2: body[&a.body2],
+                ..*a
+            };
+            let p = &model.placement;
+            let plate_collider = match collider.get(&h.plate_collider) {
+                Some(&c) => c,
+                // The shared ground's collider, inserted with the first copy.
+                None => places
+                    .first()
+                    .map_or(h.plate_collider, |f: &Placement| f.handles.plate_collider),
+            };
+            places.push(Placement {
+                handles: Handles {
+                    plate: None,
+                    plate_collider,
+                    segments: h.segments.iter().map(b).collect(),
+                    foot: b(&h.foot),
+                    shanks: b(&h.shanks),
+                    thighs: b(&h.thighs),
+                    upper_body: b(&h.upper_body),
+                    toe: h.toe.iter().map(b).collect(),
+                    toe_slot: slot.expect("the model has a toe slot"),
+                },
+                main_joint_anchors: Joints {
+                    hip: anchors(&p.main_joint_anchors.hip),
+                    knee: anchors(&p.main_joint_anchors.knee),
+                    ankle: anchors(&p.main_joint_anchors.ankle),
+                },
+                toe_joint_anchors: p.toe_joint_anchors.iter().map(anchors).collect(),
+                contact_colliders: p.contact_colliders.iter().map(|c| collider[c]).collect(),
+            });
+        }
+        Some((w, places))
+    }
+}
+
 /// Handles of the model's parts in its [`World`].
 #[derive(Debug, Clone)]
 pub struct Handles {
@@ -92,8 +215,8 @@ pub struct Model {
     pub scene: Scene,
     /// The world at t = 0.
     pub world: World,
-    /// Handles into the world.
-    pub handles: Handles,
+    /// Where the model's parts are in its world.
+    pub placement: Placement,
     /// rapier's integration parameters (time step, substeps, contact softness).
     pub params: IntegrationParameters,
     /// Gravity vector, m/s^2.
@@ -104,12 +227,25 @@ pub struct Model {
     pub total_mass_kg: f64,
     /// Barbell centre in the upper-body frame, if there is a barbell.
     pub barbell_local: Option<Vector>,
+    /// Number of steps of a full rollout (to `integration.end_s`).
+    pub max_steps: usize,
+}
+
+/// Where one copy of the model lives in a world: the handles of its parts, its joints'
+/// anchors, and the colliders whose contacts with the plate the force plate reads. A model's
+/// own world holds one copy ([`Model::placement`]); a batch's world holds several
+/// ([`World::with_copies`]).
+#[derive(Debug, Clone)]
+pub struct Placement {
+    /// Handles of the parts.
+    pub handles: Handles,
     /// Anchors of hip, knee, ankle (for constraint-error checks).
     pub main_joint_anchors: Joints<JointAnchors>,
     /// Anchors of the toe joints, ball first.
     pub toe_joint_anchors: Vec<JointAnchors>,
-    /// Number of steps of a full rollout (to `integration.end_s`).
-    pub max_steps: usize,
+    /// The foot polygon's and the toe links' colliders, foot first then ball to tip: the
+    /// force plate sums their contacts in this order, whatever else the world holds.
+    pub contact_colliders: Vec<ColliderHandle>,
 }
 
 /// Collision group of the foot and toe colliders.
@@ -470,6 +606,10 @@ impl Model {
         for h in handles {
             bodies[h].recompute_mass_properties_from_colliders(&colliders);
         }
+        let contact_colliders = std::iter::once(foot)
+            .chain(toe.iter().copied())
+            .flat_map(|b| bodies[b].colliders().to_vec())
+            .collect();
         let world = World {
             bodies,
             colliders,
@@ -493,31 +633,34 @@ impl Model {
         Ok(Model {
             scene: scene.clone(),
             world,
-            handles: Handles {
-                plate,
-                plate_collider,
-                segments: [foot, shanks, thighs, upper_body]
-                    .into_iter()
-                    .chain(toe.iter().copied())
-                    .collect(),
-                foot,
-                shanks,
-                thighs,
-                upper_body,
-                toe,
-                toe_slot,
+            placement: Placement {
+                handles: Handles {
+                    plate,
+                    plate_collider,
+                    segments: [foot, shanks, thighs, upper_body]
+                        .into_iter()
+                        .chain(toe.iter().copied())
+                        .collect(),
+                    foot,
+                    shanks,
+                    thighs,
+                    upper_body,
+                    toe,
+                    toe_slot,
+                },
+                main_joint_anchors: Joints {
+                    hip: hip_a,
+                    knee: knee_a,
+                    ankle: ankle_a,
+                },
+                toe_joint_anchors,
+                contact_colliders,
             },
             params,
             gravity: vec2(0.0, -scene.gravity_m_s2),
             generators,
             total_mass_kg: scene.total_mass_kg(),
             barbell_local,
-            main_joint_anchors: Joints {
-                hip: hip_a,
-                knee: knee_a,
-                ankle: ankle_a,
-            },
-            toe_joint_anchors,
             max_steps,
         })
     }

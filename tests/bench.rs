@@ -71,6 +71,28 @@ fn the_report_computes_its_figures_from_the_rollouts() {
     close(r.us_per_step * 1e-6 * r.steps_per_s, 2.0, "busy / wall");
 }
 
+/// Two rollouts are the same bit for bit: every field of every record row, the poses, the
+/// events, the outcome, the limit violations and the constraint errors.
+fn assert_same_rollout(
+    a: &squatjump::rollout::RolloutResult,
+    b: &squatjump::rollout::RolloutResult,
+    what: &str,
+) {
+    let bits = |s: &squatjump::rollout::Sample| format!("{s:?}");
+    assert_eq!(a.record.len(), b.record.len(), "{what}");
+    for (x, y) in a.record.iter().zip(&b.record) {
+        assert_eq!(bits(x), bits(y), "{what}: rows differ at t = {}", x.t);
+    }
+    assert_eq!(a.poses, b.poses, "{what}");
+    assert_eq!(
+        (a.outcome, a.toe_off, a.landing, a.steps),
+        (b.outcome, b.toe_off, b.landing, b.steps),
+        "{what}"
+    );
+    assert_eq!(a.limit_violations, b.limit_violations, "{what}");
+    assert_eq!(a.constraint, b.constraint, "{what}");
+}
+
 /// A rollout started from the hold snapshot continues bit for bit as one run from t = 0: on
 /// every shipped scene, the scene's own timings and three drawn ones, to landing, every field
 /// of every record row, the poses, the events and the outcome; a batch from the snapshot gives
@@ -78,9 +100,8 @@ fn the_report_computes_its_figures_from_the_rollouts() {
 #[test]
 fn rollouts_from_the_hold_snapshot_are_bit_identical_to_rollouts_from_the_start() {
     use squatjump::rollout::simulate_with_poses;
-    use squatjump::rollout::{HoldSnapshot, Sample, SnapshotError};
+    use squatjump::rollout::{HoldSnapshot, SnapshotError};
     use squatjump::{Model, RolloutOptions};
-    let bits = |s: &Sample| format!("{s:?}");
     let options = RolloutOptions {
         stop: StopAt::Landing,
         ..RolloutOptions::default()
@@ -104,18 +125,7 @@ fn rollouts_from_the_hold_snapshot_are_bit_identical_to_rollouts_from_the_start(
             let model = Model::build(&s);
             let a = simulate_with_poses(&model, options);
             let b = snap.rollout_with_poses(&model, options).unwrap().run();
-            assert_eq!(a.record.len(), b.record.len(), "{name}");
-            for (x, y) in a.record.iter().zip(&b.record) {
-                assert_eq!(bits(x), bits(y), "{name}: rows differ at t = {}", x.t);
-            }
-            assert_eq!(a.poses, b.poses, "{name}");
-            assert_eq!(
-                (a.outcome, a.toe_off, a.landing, a.steps),
-                (b.outcome, b.toe_off, b.landing, b.steps),
-                "{name}"
-            );
-            assert_eq!(a.limit_violations, b.limit_violations, "{name}");
-            assert_eq!(a.constraint, b.constraint, "{name}");
+            assert_same_rollout(&a, &b, name);
         }
     }
     let sc = common::scene("sj_bw.ron", &[]);
@@ -125,11 +135,17 @@ fn rollouts_from_the_hold_snapshot_are_bit_identical_to_rollouts_from_the_start(
             .map(|t| (t.sim_s.to_bits(), t.jump_height_m.map(f64::to_bits)))
             .collect()
     };
-    let rerun =
-        squatjump::bench::run_batch_with(&sc, &timings, 2, StopAt::ToeOff, false, &|| {}).unwrap();
-    let snap =
-        squatjump::bench::run_batch_with(&sc, &timings, 1, StopAt::ToeOff, true, &|| {}).unwrap();
+    use squatjump::bench::Start;
+    let run = |threads, start| {
+        squatjump::bench::run_batch_with(&sc, &timings, threads, StopAt::ToeOff, start, &|| {})
+            .unwrap()
+    };
+    let rerun = run(2, Start::FromZero);
+    let snap = run(1, Start::FromHold);
     assert_eq!(key(&rerun), key(&snap));
+    // Four per world (groups of 4 and 2) on two threads: the same again.
+    let together = run(2, Start::Together(4));
+    assert_eq!(key(&rerun), key(&together));
     // The snapshot's rollouts step only the push-off: the hold's steps fewer each.
     let snapshot = HoldSnapshot::new(&Model::build(&sc)).unwrap();
     let hold_steps = snapshot.steps().0;
@@ -140,5 +156,59 @@ fn rollouts_from_the_hold_snapshot_are_bit_identical_to_rollouts_from_the_start(
     assert_eq!(
         snapshot.rollout(&other, RolloutOptions::default()).err(),
         Some(SnapshotError::OtherScene)
+    );
+}
+
+/// Rollouts stepped together in one world (`BatchSnapshot`) are the single rollouts from the
+/// hold snapshot, bit for bit: every shipped scene (SJbw with 8 drawn timing sets, the others
+/// 3), to landing, every field of every record row, the events, the outcome and the
+/// constraint errors; a batch of fewer models than copies too. A compliant plate cannot be
+/// batched.
+#[test]
+fn rollouts_in_one_world_are_bit_identical_to_single_rollouts() {
+    use squatjump::rollout::{BatchError, BatchSnapshot, HoldSnapshot};
+    use squatjump::{Model, RolloutOptions};
+    for (name, sets, copies) in [
+        ("sj_bw.ron", 8, 12),
+        ("sj_bw_model_a.ron", 3, 4),
+        ("sj_25kg.ron", 3, 4),
+        ("sj_50kg.ron", 3, 4),
+    ] {
+        let sc = common::scene(name, &[]);
+        let base = Model::build(&sc);
+        let single = HoldSnapshot::new(&base).unwrap();
+        let batch = BatchSnapshot::new(&base, copies).unwrap();
+        assert_eq!(batch.copies(), copies);
+        let mut timings = vec![sc.activation.timing];
+        timings.extend(draw_timings(&sc, sets, 5));
+        let models: Vec<Model> = timings
+            .iter()
+            .map(|t| {
+                let mut s = sc.clone();
+                s.activation.timing = *t;
+                Model::build(&s)
+            })
+            .collect();
+        let refs: Vec<&Model> = models.iter().collect();
+        for stop in [StopAt::ToeOff, StopAt::Landing] {
+            let options = RolloutOptions {
+                stop,
+                ..RolloutOptions::default()
+            };
+            let together = batch.run(&refs, options).unwrap();
+            assert_eq!(together.len(), models.len());
+            for (model, b) in models.iter().zip(&together) {
+                let a = single.rollout(model, options).unwrap().run();
+                assert_same_rollout(&a, b, &format!("{name} {stop:?}"));
+            }
+        }
+    }
+    let plate = common::scene(
+        "sj_bw.ron",
+        &common::sets(&[r#"contact="compliant-plate""#]),
+    );
+    assert_eq!(
+        BatchSnapshot::new(&Model::build(&plate), 4).err(),
+        Some(BatchError::NotCopyable)
     );
 }

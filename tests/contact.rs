@@ -68,7 +68,7 @@ fn standing_still_the_plate_reads_body_weight_on_every_setting() {
                     s.t
                 );
             }
-            if let Some(plate) = model.handles.plate {
+            if let Some(plate) = model.placement.handles.plate {
                 let k = match sc.contact_model() {
                     squatjump::scene::ContactModel::CompliantPlate {
                         stiffness_n_per_m, ..

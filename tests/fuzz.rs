@@ -716,7 +716,7 @@ fn a_diverged_run_says_when_where_and_what() {
     };
     // The thighs thrown at 10 km/s: the first step is over the 100 m/s limit.
     let mut model = Model::build(&scene);
-    let thighs = model.handles.thighs;
+    let thighs = model.placement.handles.thighs;
     model.world.bodies[thighs].set_linvel(vec2(1e4, 0.0), true);
     let r = squatjump::simulate(&model, options);
     assert_eq!(r.outcome, Outcome::Diverged);
@@ -736,7 +736,7 @@ fn a_diverged_run_says_when_where_and_what() {
     println!("{}", text.lines().nth(1).unwrap_or(""));
     // A non-finite position of the upper body.
     let mut model = Model::build(&scene);
-    let upper = model.handles.upper_body;
+    let upper = model.placement.handles.upper_body;
     model.world.bodies[upper].set_translation(vec2(f64::NAN, 1.0), true);
     let r = squatjump::simulate(&model, options);
     assert_eq!(r.outcome, Outcome::Diverged);

@@ -266,7 +266,7 @@ fn collapse_is_reported_as_a_fall_and_an_explosion_as_divergence() {
     // An explosion: the thighs thrown at 10 km/s exceed 100 m/s in the first step. (An absurd
     // strength such as 1e4 no longer passes validation.)
     let mut model = Model::build(&scene("sj_bw.ron", &[]));
-    let thighs = model.handles.thighs;
+    let thighs = model.placement.handles.thighs;
     model.world.bodies[thighs].set_linvel(squatjump::engine::vec2(1e4, 0.0), true);
     let s = summarize(&squatjump::simulate(
         &model,

@@ -207,7 +207,7 @@ fn the_one_rep_max_grows_with_strength_and_its_lift_stands_without_flight() {
     };
     let model = Model::build(&timed);
     let bar = |ro: &Rollout| {
-        let ub = &ro.world.bodies[model.handles.upper_body];
+        let ub = &ro.world.bodies[model.placement.handles.upper_body];
         (ub.position() * model.barbell_local.unwrap()).y
     };
     let mut ro = Rollout::new(

@@ -377,3 +377,53 @@ fn a_run_that_does_not_jump_scores_a_finite_failure() {
         assert_eq!(s, search::FAILURE_SCORE, "{goal:?}");
     }
 }
+
+/// Searches run their rollouts from the scene's hold snapshot: in groups stepped together in
+/// one world (the grid's batches, the annealing chain's speculation) or one at a time
+/// (CMA-ES). Whichever, the best score of each is the score of its point simulated alone from
+/// t = 0, bit for bit, and a grid's result (its 162 points simulated in groups) is the same on
+/// one thread and on two.
+#[test]
+fn search_scores_are_those_of_single_rollouts_from_the_start() {
+    let sc = scene("sj_bw.ron", &[]);
+    let goal = Goal::Optimize;
+    let vars = search::variables(&sc, &goal, false);
+    let grid = Method::Grid {
+        step: 8,
+        window: Some(8),
+    };
+    let chain = Method::Annealing {
+        t0: 1.0,
+        cooling: 0.5,
+        per_variable: 2,
+        cycles: 2,
+        t_min: 1e-3,
+        lookahead: 8,
+    };
+    let cmaes = Method::Cmaes {
+        population: None,
+        sigma: 0.2,
+    };
+    let mut grid_best = Vec::new();
+    for (method, threads) in [(grid.clone(), 1), (grid, 2), (chain, 2), (cmaes, 2)] {
+        let name = method.name();
+        let budget = if name == "grid" { 162 } else { 48 };
+        let o = options(method, budget, threads);
+        let r = search::search(&sc, &vars, &goal, &o, &|_, _| {}).unwrap();
+        assert!(r.rollouts >= 24, "{name}: {} rollouts", r.rollouts);
+        let alone = search::score(&sc, &vars, &goal, &r.best_x);
+        assert_eq!(
+            alone.to_bits(),
+            r.best_score.to_bits(),
+            "{name} on {threads} threads: best {} but {alone} alone from t = 0",
+            r.best_score
+        );
+        if name == "grid" {
+            grid_best.push((r.best_x.clone(), r.best_score.to_bits(), r.history.clone()));
+        }
+    }
+    assert_eq!(
+        grid_best[0], grid_best[1],
+        "the grid on one and two threads"
+    );
+}

@@ -341,6 +341,11 @@ pub(crate) enum Command {
         /// starts from one snapshot at the end of the hold; the results are the same).
         #[arg(long)]
         rerun_hold: bool,
+        /// Rollouts stepped together in one world, from the hold snapshot (default 16, or 1
+        /// with --rerun-hold; 1: each in its own world; the results are the same). A scene
+        /// with a compliant plate or multibody joints runs one per world.
+        #[arg(long, value_parser = clap::value_parser!(u16).range(1..=256))]
+        per_world: Option<u16>,
         /// Print one JSON object instead of the human report.
         #[arg(long)]
         json: bool,

@@ -12,7 +12,7 @@ impl<'m> Rollout<'m> {
     /// and the velocity of that centre of mass, m/s (sums in f64).
     pub fn momentum_about_com(&self) -> (f64, DVec2) {
         let b = &self.world.bodies;
-        let segments = || self.model.handles.segments.iter().map(|&h| &b[h]);
+        let segments = || self.place.handles.segments.iter().map(|&h| &b[h]);
         let (mut m, mut c, mut p) = (0.0, DVec2::ZERO, DVec2::ZERO);
         for rb in segments() {
             let mi = float(rb.mass());
@@ -70,7 +70,7 @@ impl<'m> Rollout<'m> {
 
     /// Removes the ground and the toe slot (for free-flight experiments).
     pub fn detach_from_ground(&mut self) {
-        let h = &self.model.handles;
+        let h = &self.place.handles;
         let w = &mut self.world;
         w.colliders.remove(
             h.plate_collider,
@@ -87,7 +87,7 @@ impl<'m> Rollout<'m> {
     /// model were thrown as one rigid body (angular velocity about the system COM).
     pub fn throw(&mut self, v: DVec2, omega: f64) {
         let com = DVec2::new(self.kin.com[0], self.kin.com[1]);
-        for &h in &self.model.handles.segments {
+        for &h in &self.place.handles.segments {
             let rb = &mut self.world.bodies[h];
             let r = to_d(rb.center_of_mass()) - com;
             let u = v + DVec2::new(-r.y, r.x) * omega;

@@ -15,7 +15,7 @@ use super::{Kinematics, Rollout};
 
 impl Rollout<'_> {
     pub(super) fn kinematics(&self) -> Kinematics {
-        let h = &self.model.handles;
+        let h = &self.place.handles;
         let b = &self.world.bodies;
         let (foot, shanks, thighs, upper) =
             (&b[h.foot], &b[h.shanks], &b[h.thighs], &b[h.upper_body]);
@@ -78,13 +78,17 @@ impl Rollout<'_> {
     /// force), and the centre of pressure x, m (`None` without a normal force).
     pub(super) fn ground_reaction(&self) -> (f64, f64, Option<f64>) {
         let w = &self.world;
-        let plate = self.model.handles.plate_collider;
+        let plate = self.place.handles.plate_collider;
         let Some(plate_pose) = w.colliders.get(plate).map(|c| *c.position()) else {
             return (0.0, 0.0, None); // detached from the ground (free flight)
         };
         let mut impulse = DVec2::ZERO;
         let (mut normal_sum, mut moment) = (0.0, 0.0);
-        for pair in w.narrow_phase.contact_pairs_with(plate) {
+        // This model's colliders in a fixed order (a batch's world holds other models'
+        // contacts with the same plate).
+        let pairs = (self.place.contact_colliders.iter())
+            .filter_map(|&c| w.narrow_phase.contact_pair(c, plate));
+        for pair in pairs {
             // Force on the body side: the manifold normal points from collider1 outwards.
             let plate_first = pair.collider1 == plate;
             let sign = if plate_first { 1.0 } else { -1.0 };
@@ -104,7 +108,7 @@ impl Rollout<'_> {
         let dt = float(self.model.params.dt);
         let mut fx = impulse.x / dt;
         if self.slot_attached {
-            if let Some(j) = w.impulse_joints.get(self.model.handles.toe_slot) {
+            if let Some(j) = w.impulse_joints.get(self.place.handles.toe_slot) {
                 // Joint impulses hold the last solver substep of the toe link, which gets
                 // the extra toe iterations: divide by that substep. The slot's locked axis is
                 // its frame's y, world +x.
@@ -118,14 +122,13 @@ impl Rollout<'_> {
     }
 
     pub(super) fn track_constraints(&mut self) {
-        let m = self.model;
         let c = &mut self.constraint;
         let b = &self.world.bodies;
-        let gaps = Joints::from_fn(|j| anchor_gap(b, m.main_joint_anchors.get(j)));
+        let gaps = Joints::from_fn(|j| anchor_gap(b, self.place.main_joint_anchors.get(j)));
         c.main_joint_gap_m.hip = c.main_joint_gap_m.hip.max(gaps.hip);
         c.main_joint_gap_m.knee = c.main_joint_gap_m.knee.max(gaps.knee);
         c.main_joint_gap_m.ankle = c.main_joint_gap_m.ankle.max(gaps.ankle);
-        for (i, a) in m.toe_joint_anchors.iter().enumerate() {
+        for (i, a) in self.place.toe_joint_anchors.iter().enumerate() {
             let gap = anchor_gap(b, a);
             if i == 0 {
                 c.ball_gap_m = c.ball_gap_m.max(gap);
@@ -139,7 +142,7 @@ impl Rollout<'_> {
 
     /// Names the first body (or the GRF) that failed the divergence check at this step.
     pub(super) fn divergence_at(&self, grf_y: f64) -> Divergence {
-        let h = &self.model.handles;
+        let h = &self.place.handles;
         let b = &self.world.bodies;
         let named = [
             (h.foot, "foot"),
@@ -216,7 +219,7 @@ mod tests {
         {
             assert!((got - want).abs() < 1e-9, "start posture: {got} vs {want}");
         }
-        let h = &model.handles;
+        let h = &model.placement.handles;
         let turn = 2.0 * PI;
         // (foot, shanks, thighs, upper) segment angles, and the joint angles they make.
         for (phi, want) in [

@@ -7,6 +7,7 @@
 //! ([`record_capacity`]); a push-off or flight longer than that grows it in the step that
 //! fills it (amortised doubling).
 
+mod batch;
 mod free_flight;
 mod measure;
 mod options;
@@ -20,9 +21,10 @@ use std::f64::consts::PI;
 use crate::engine::float;
 use crate::engine::rapier::prelude::*;
 
-use crate::model::{Model, World};
+use crate::model::{Model, Placement, World};
 use crate::scene::Scene;
 
+pub use batch::{BatchError, BatchSnapshot};
 pub use options::{Drive, RolloutOptions, Standing, StepPhase, StopAt};
 pub use record::{
     record_capacity, ConstraintErrors, Divergence, Outcome, Pose, RolloutResult, Sample,
@@ -51,8 +53,11 @@ struct Kinematics {
 /// The state of one rollout (what changes while it runs), over an immutable [`Model`].
 pub struct Rollout<'m> {
     model: &'m Model,
+    /// Where the model's parts are in `world`: the model's own placement, or its copy's in a
+    /// batch ([`BatchSnapshot`]).
+    place: std::borrow::Cow<'m, Placement>,
     /// The world being stepped (a clone of the model's).
-    pub world: World,
+    pub world: Box<World>,
     pipeline: PhysicsPipeline,
     options: RolloutOptions,
     /// Steps taken.
@@ -88,7 +93,8 @@ pub struct Rollout<'m> {
 static STARTED: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
 
 /// How many rollouts this process has started so far, on every thread (an independent count
-/// for checking a search's accounting of the simulations it ran).
+/// for checking a search's accounting of the simulations it ran). A rollout continued from a
+/// hold snapshot counts; simulating the hold of a snapshot does not.
 pub fn rollouts_started() -> usize {
     STARTED.load(std::sync::atomic::Ordering::Relaxed)
 }
@@ -97,9 +103,27 @@ impl<'m> Rollout<'m> {
     /// A rollout at t = 0 on a fresh clone of the model's world.
     pub fn new(model: &'m Model, options: RolloutOptions) -> Self {
         STARTED.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        let world = model.world.clone();
-        let mut r = Rollout {
+        let mut r = Rollout::bare(
             model,
+            options,
+            std::borrow::Cow::Borrowed(&model.placement),
+            Box::new(model.world.clone()),
+        );
+        r.start_here();
+        r
+    }
+
+    /// A rollout of `model` whose parts are at `place` in `world`, with nothing measured yet
+    /// (not counted by [`rollouts_started`]).
+    fn bare(
+        model: &'m Model,
+        options: RolloutOptions,
+        place: std::borrow::Cow<'m, Placement>,
+        world: Box<World>,
+    ) -> Self {
+        Rollout {
+            model,
+            place,
             world,
             pipeline: PhysicsPipeline::new(),
             options,
@@ -132,19 +156,23 @@ impl<'m> Rollout<'m> {
             standing_bar_y: 0.0,
             closest_to_standing: None,
             actuators: Default::default(),
-        };
-        r.kin = r.kinematics();
-        r.actuators = model.generators.start_state(&r.kin.angle);
-        r.start_com_y = r.kin.com[1];
-        if let StopAt::Standing(_) = options.stop {
-            r.standing_bar_y = r.bar_point_y() + standing_rise(&model.scene);
         }
-        r
+    }
+
+    /// Measures the start: the kinematics, the generators' state, the start COM height and
+    /// (`StopAt::Standing`) the standing bar height.
+    fn start_here(&mut self) {
+        self.kin = self.kinematics();
+        self.actuators = self.model.generators.start_state(&self.kin.angle);
+        self.start_com_y = self.kin.com[1];
+        if let StopAt::Standing(_) = self.options.stop {
+            self.standing_bar_y = self.bar_point_y() + standing_rise(&self.model.scene);
+        }
     }
 
     /// Height of the bar point: the barbell's centre, or the hip joint without a barbell, m.
     fn bar_point_y(&self) -> f64 {
-        let upper = &self.world.bodies[self.model.handles.upper_body];
+        let upper = &self.world.bodies[self.place.handles.upper_body];
         match self.model.barbell_local {
             Some(p) => float((upper.position() * p).y),
             None => float(upper.translation().y),

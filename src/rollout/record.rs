@@ -180,7 +180,7 @@ pub fn record_capacity(model: &Model, stop: StopAt) -> usize {
 impl Rollout<'_> {
     /// The poses of the model's bodies now.
     pub(super) fn pose(&self) -> Pose {
-        let h = &self.model.handles;
+        let h = &self.place.handles;
         let b = &self.world.bodies;
         let frame = |handle: RigidBodyHandle| {
             let rb = &b[handle];

@@ -76,7 +76,11 @@ impl HoldSnapshot {
             stop: StopAt::End,
             drive: Drive::Model,
         };
-        let mut r = Rollout::new(model, options).record_poses();
+        // Not counted by `rollouts_started`: the hold is not a rollout.
+        let place = std::borrow::Cow::Borrowed(&model.placement);
+        let world = Box::new(model.world.clone());
+        let mut r = Rollout::bare(model, options, place, world).record_poses();
+        r.start_here();
         let hold_s = model.scene.hold_s;
         while r.t < hold_s - 1e-12 {
             if !r.step() {
@@ -85,9 +89,14 @@ impl HoldSnapshot {
                 ));
             }
         }
-        Ok(HoldSnapshot {
-            scene: model.scene.clone(),
-            world: r.world,
+        Ok(HoldSnapshot::of(r))
+    }
+
+    /// The state of a rollout stopped at the end of its hold.
+    pub(super) fn of(r: Rollout<'_>) -> HoldSnapshot {
+        HoldSnapshot {
+            scene: r.model.scene.clone(),
+            world: *r.world,
             steps: r.steps,
             t: r.t,
             record: r.record,
@@ -97,7 +106,12 @@ impl HoldSnapshot {
             limit_flags: r.limit_flags,
             constraint: r.constraint,
             actuators: r.actuators,
-        })
+        }
+    }
+
+    /// The snapshot's world, left empty (a batch keeps the world of all its copies itself).
+    pub(super) fn take_world(&mut self) -> World {
+        std::mem::replace(&mut self.world, World::empty())
     }
 
     /// Steps the snapshot covers (the hold), and its time, s.
@@ -132,15 +146,32 @@ impl HoldSnapshot {
         options: RolloutOptions,
         poses: bool,
     ) -> Result<Rollout<'m>, SnapshotError> {
+        let place = std::borrow::Cow::Borrowed(&model.placement);
+        let world = Box::new(self.world.clone());
+        let r = self.continue_in(model, options, place, world, poses)?;
+        super::STARTED.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        Ok(r)
+    }
+
+    /// A rollout of `model` from this snapshot's state, in `world` with its parts at `place`
+    /// (the snapshot's own world for a single rollout, a batch's world for one of its
+    /// copies).
+    pub(super) fn continue_in<'m>(
+        &self,
+        model: &'m Model,
+        options: RolloutOptions,
+        place: std::borrow::Cow<'m, crate::model::Placement>,
+        world: Box<World>,
+        poses: bool,
+    ) -> Result<Rollout<'m>, SnapshotError> {
         if options.drive != Drive::Model || !same_but_timings(&self.scene, &model.scene) {
             return Err(SnapshotError::OtherScene);
         }
-        let mut r = Rollout::new(model, options);
+        let mut r = Rollout::bare(model, options, place, world);
         if poses {
             r = r.record_poses();
             r.poses.extend_from_slice(&self.poses);
         }
-        r.world.clone_from(&self.world);
         r.steps = self.steps;
         r.t = self.t;
         r.record.extend_from_slice(&self.record);
@@ -149,6 +180,13 @@ impl HoldSnapshot {
         r.limit_flags = self.limit_flags;
         r.constraint = self.constraint;
         r.actuators = self.actuators;
+        if let StopAt::Standing(_) = options.stop {
+            // The standing bar height comes from the start posture, as in `Rollout::new`.
+            let place = std::borrow::Cow::Borrowed(&model.placement);
+            let mut start = Rollout::bare(model, options, place, Box::new(model.world.clone()));
+            start.start_here();
+            r.standing_bar_y = start.standing_bar_y;
+        }
         Ok(r)
     }
 }

@@ -8,6 +8,15 @@ use super::options::{Drive, StepPhase, StopAt};
 use super::record::{Outcome, Sample};
 use super::Rollout;
 
+/// What the torque phase of a step hands to the rest of it: the step's start time, s, and
+/// the activations and joint torques (N m) it applied.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Applied {
+    t0: f64,
+    act: [f64; 3],
+    torque: [f64; 3],
+}
+
 /// A body faster than this has diverged, m/s.
 pub const MAX_SPEED_M_S: f64 = 100.0;
 
@@ -15,7 +24,7 @@ impl Rollout<'_> {
     /// Holding torques of docs/model.md §7: the gravitational moments of everything above each joint
     /// (inverse statics of the current posture), N m.
     pub(super) fn holding_torques(&self) -> [f64; 3] {
-        let h = &self.model.handles;
+        let h = &self.place.handles;
         let b = &self.world.bodies;
         let g = self.model.scene.gravity_m_s2;
         let moment =
@@ -41,6 +50,16 @@ impl Rollout<'_> {
         if self.outcome.is_some() {
             return false;
         }
+        let applied = self.apply_torques(&mut probe);
+        probe(StepPhase::PhysicsStart);
+        self.world.step(&mut self.pipeline, self.model);
+        probe(StepPhase::PhysicsEnd);
+        self.after_physics(applied, probe)
+    }
+
+    /// The first part of a step: the torques from the state at its start, applied to the
+    /// bodies. Returns what [`Rollout::after_physics`] needs.
+    pub(super) fn apply_torques(&mut self, probe: &mut impl FnMut(StepPhase)) -> Applied {
         let model = self.model;
         let scene = &model.scene;
         let t0 = self.t;
@@ -65,7 +84,7 @@ impl Rollout<'_> {
                 (act, torque)
             }
         };
-        let h = &model.handles;
+        let h = &self.place.handles;
         let [t_hip, t_knee, t_ankle] = torque;
         probe(StepPhase::ApplyTorques);
         {
@@ -79,24 +98,19 @@ impl Rollout<'_> {
             b[h.foot].reset_torques(true);
             b[h.foot].add_torque(real(-t_ankle), true);
         }
-        probe(StepPhase::PhysicsStart);
-        let w = &mut self.world;
-        self.pipeline.step(
-            model.gravity,
-            &model.params,
-            &mut w.islands,
-            &mut w.broad_phase,
-            &mut w.narrow_phase,
-            &mut w.bodies,
-            &mut w.colliders,
-            &mut w.impulse_joints,
-            &mut w.multibody_joints,
-            &mut w.soft_bodies,
-            &mut w.ccd,
-            &(),
-            &(),
-        );
-        probe(StepPhase::PhysicsEnd);
+        Applied { t0, act, torque }
+    }
+
+    /// The rest of a step, after rapier's pipeline step: the force plate, the kinematics, the
+    /// record row and the events. Returns false when the rollout has ended.
+    pub(super) fn after_physics(
+        &mut self,
+        applied: Applied,
+        mut probe: impl FnMut(StepPhase),
+    ) -> bool {
+        let Applied { t0, act, torque } = applied;
+        let model = self.model;
+        let scene = &model.scene;
         self.steps += 1;
         self.t = self.steps as f64 * scene.integration.dt_s;
         let (grf_x, grf_y, cop_x) = self.ground_reaction();

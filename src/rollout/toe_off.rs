@@ -42,7 +42,7 @@ impl Rollout<'_> {
     /// passive limit torques of the flight keep, widened to the toe-off angle where the
     /// push-off already went past it so that the limit never yanks the model.
     pub(super) fn release_toe_slot(&mut self) {
-        let h = &self.model.handles;
+        let h = &self.place.handles;
         if let Some(j) = self.world.impulse_joints.get_mut(h.toe_slot, true) {
             j.data.set_enabled(false);
         }

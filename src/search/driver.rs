@@ -162,6 +162,7 @@ pub fn search(
         last_save: std::sync::Mutex::new(Instant::now()),
         progress,
         interrupted: std::sync::atomic::AtomicBool::new(false),
+        holds: Default::default(),
     };
     match &options.method {
         Method::Grid { step, window } => grid(&ev, scene, vars, *step, *window)?,

@@ -8,9 +8,56 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
+use crate::model::Model;
+use crate::rollout::{simulate, BatchError, BatchSnapshot, HoldSnapshot, RolloutResult};
 use crate::scene::Scene;
 
-use super::{score, Goal, Variable};
+use super::objective::{score_result, to_toe_off};
+use super::{apply, score, Goal, Variable};
+
+/// At most this many of a search's rollouts step together in one world (a group per thread;
+/// `bench --per-world` measures the gain).
+pub const MAX_PER_WORLD: usize = 16;
+
+/// The hold of a search's scene, simulated once: for one rollout at a time a
+/// [`HoldSnapshot`], for several in one world a [`BatchSnapshot`].
+enum Hold {
+    One(Box<HoldSnapshot>),
+    Many(Box<BatchSnapshot>),
+}
+
+/// The search's holds, one per group size, built when first needed (`None`: the scene's hold
+/// ends its rollouts, so every rollout runs from t = 0).
+#[derive(Default)]
+pub(super) struct Holds {
+    by_size: std::sync::Mutex<HashMap<usize, Arc<Option<Hold>>>>,
+}
+
+impl Holds {
+    fn get(&self, scene: &Scene, size: usize) -> Arc<Option<Hold>> {
+        let mut m = self.by_size.lock().unwrap_or_else(|p| p.into_inner());
+        m.entry(size)
+            .or_insert_with(|| {
+                let Ok(base) = Model::try_build(scene) else {
+                    return Arc::new(None);
+                };
+                let one = || {
+                    HoldSnapshot::new(&base)
+                        .ok()
+                        .map(|h| Hold::One(Box::new(h)))
+                };
+                Arc::new(match size {
+                    1 => one(),
+                    k => match BatchSnapshot::new(&base, k) {
+                        Ok(b) => Some(Hold::Many(Box::new(b))),
+                        Err(BatchError::NotCopyable) => one(),
+                        Err(_) => None,
+                    },
+                })
+            })
+            .clone()
+    }
+}
 
 /// Signals that the search must stop now (budget or `stop_after`).
 pub(super) struct Stop;
@@ -48,6 +95,8 @@ pub(super) struct Evaluator<'a> {
     pub(super) last_save: std::sync::Mutex<Instant>,
     pub(super) progress: &'a (dyn Fn(usize, f64) + Sync),
     pub(super) interrupted: std::sync::atomic::AtomicBool,
+    /// The scene's hold, simulated once.
+    pub(super) holds: Holds,
 }
 
 pub(super) fn key(x: &[f64]) -> Vec<u64> {
@@ -82,7 +131,7 @@ impl Evaluator<'_> {
             }
         };
         *cell.get_or_init(|| {
-            let s = score(self.scene, self.vars, self.goal, x);
+            let s = self.simulate(&[x]).pop().unwrap_or(super::FAILURE_SCORE);
             let mut st = self.lock();
             st.rollouts += 1;
             st.simulated.push(key(x));
@@ -128,12 +177,9 @@ impl Evaluator<'_> {
         // same point several times in one batch); every call is then counted, in order.
         let mut seen = HashSet::new();
         let distinct: Vec<&Vec<f64>> = xs.iter().filter(|x| seen.insert(key(x))).collect();
-        let values: HashMap<Vec<u64>, f64> = self.pool.install(|| {
-            distinct
-                .par_iter()
-                .map(|x| (key(x), self.value(x)))
-                .collect()
-        });
+        self.prefetch(&distinct);
+        let values: HashMap<Vec<u64>, f64> =
+            distinct.iter().map(|x| (key(x), self.value(x))).collect();
         let scores: Vec<f64> = xs
             .iter()
             .map(|x| {
@@ -144,6 +190,86 @@ impl Evaluator<'_> {
             .collect();
         self.after_batch();
         Ok(scores)
+    }
+
+    /// Simulates the points never asked for before, in groups ([`Evaluator::simulate`]), and
+    /// enters their scores, so that [`Evaluator::value`] finds them.
+    pub(super) fn prefetch(&self, xs: &[&Vec<f64>]) {
+        let fresh: Vec<&Vec<f64>> = {
+            let mut st = self.lock();
+            let st = &mut *st;
+            (xs.iter().copied())
+                .filter(|x| {
+                    let k = key(x);
+                    if st.cache.contains_key(&k) {
+                        return false;
+                    }
+                    st.cache.insert(k.clone(), Arc::new(OnceLock::new()));
+                    st.order.push(k);
+                    true
+                })
+                .collect()
+        };
+        let slices: Vec<&[f64]> = fresh.iter().map(|x| x.as_slice()).collect();
+        let scores = self.simulate(&slices);
+        let mut st = self.lock();
+        for (x, s) in fresh.iter().zip(scores) {
+            let k = key(x);
+            // The cell was entered empty above; nothing else fills it.
+            let _ = st.cache[&k].set(s);
+            st.rollouts += 1;
+            st.simulated.push(k);
+        }
+    }
+
+    /// Simulates and scores points: in groups that step together in one world, one group
+    /// per thread (at most [`MAX_PER_WORLD`] a group), each continued from the scene's hold
+    /// snapshot. Every rollout is bit-identical to one run alone from t = 0, so the scores do
+    /// not depend on the grouping or the thread count. The lift's rollouts run alone.
+    fn simulate(&self, xs: &[&[f64]]) -> Vec<f64> {
+        if xs.is_empty() {
+            return Vec::new();
+        }
+        if matches!(self.goal, Goal::Lift(_)) {
+            return self.pool.install(|| {
+                xs.par_iter()
+                    .map(|x| score(self.scene, self.vars, self.goal, x))
+                    .collect()
+            });
+        }
+        let threads = self.pool.current_num_threads().max(1);
+        let size = xs.len().div_ceil(threads).clamp(1, MAX_PER_WORLD);
+        let hold = self.holds.get(self.scene, size);
+        let groups: Vec<&[&[f64]]> = xs.chunks(size).collect();
+        let scores: Vec<Vec<f64>> = self.pool.install(|| {
+            groups
+                .par_iter()
+                .map(|g| self.score_group(g, &hold))
+                .collect()
+        });
+        scores.into_iter().flatten().collect()
+    }
+
+    /// One group of [`Evaluator::simulate`].
+    fn score_group(&self, xs: &[&[f64]], hold: &Option<Hold>) -> Vec<f64> {
+        let models: Vec<Model> = xs
+            .iter()
+            .map(|x| Model::build(&apply(self.scene, self.vars, x)))
+            .collect();
+        let options = to_toe_off();
+        let results: Option<Vec<RolloutResult>> = match hold {
+            Some(Hold::Many(b)) => b.run(&models.iter().collect::<Vec<_>>(), options).ok(),
+            Some(Hold::One(h)) => models
+                .iter()
+                .map(|m| h.rollout(m, options).ok().map(|r| r.run()))
+                .collect(),
+            None => None,
+        };
+        let results =
+            results.unwrap_or_else(|| models.iter().map(|m| simulate(m, options)).collect());
+        (results.iter())
+            .map(|r| score_result(self.scene, self.goal, r))
+            .collect()
     }
 
     /// Adds (evaluations, best score) to the history if the best improved since its last

@@ -6,7 +6,7 @@ use crate::analysis::summarize;
 use crate::analysis::RunSummary;
 use crate::error::{Error, Result};
 use crate::model::Model;
-use crate::rollout::{simulate, Outcome, RolloutOptions, StopAt};
+use crate::rollout::{simulate, Outcome, RolloutOptions, RolloutResult, StopAt};
 use crate::scene::Scene;
 
 use super::{apply, lift, Goal, ScoreTerm, Variable};
@@ -22,17 +22,26 @@ pub fn score(scene: &Scene, vars: &[Variable], goal: &Goal, x: &[f64]) -> f64 {
         return lift::score(&apply(scene, vars, x), *standing);
     }
     let sc = apply(scene, vars, x);
-    let result = simulate(
-        &Model::build(&sc),
-        RolloutOptions {
-            stop: StopAt::ToeOff,
-            ..RolloutOptions::default()
-        },
-    );
+    let result = simulate(&Model::build(&sc), to_toe_off());
+    score_result(scene, goal, &result)
+}
+
+/// The options of a search's rollouts (all goals but the lift): to toe-off, generator
+/// torques.
+pub(super) fn to_toe_off() -> RolloutOptions {
+    RolloutOptions {
+        stop: StopAt::ToeOff,
+        ..RolloutOptions::default()
+    }
+}
+
+/// The score of a rollout to toe-off ([`score`] without the rollout); not for
+/// [`Goal::Lift`], whose rollout is another ([`lift::score`]).
+pub(super) fn score_result(scene: &Scene, goal: &Goal, result: &RolloutResult) -> f64 {
     if result.outcome != Outcome::Jumped {
         return FAILURE_SCORE;
     }
-    let s = summarize(&result);
+    let s = summarize(result);
     let value = match goal {
         Goal::Optimize => {
             let h = s.jump_height_m.unwrap_or(0.0);
@@ -43,7 +52,7 @@ pub fn score(scene: &Scene, vars: &[Variable], goal: &Goal, x: &[f64]) -> f64 {
             };
             -(h - penalty) * 100.0
         }
-        Goal::Lift(_) => unreachable!("scored above"),
+        Goal::Lift(_) => unreachable!("the lift is scored by lift::score"),
         Goal::Match(terms) => match_score(scene, terms, &s),
     };
     if value.is_finite() {
