@@ -95,20 +95,23 @@ pub fn run_batch_with(
     start: Start,
     tick: &(dyn Fn() + Sync),
 ) -> Result<Vec<Timed>> {
-    let base = || -> Result<Model> { Model::try_build(scene) };
-    let snapshot = match start {
+    let base = match start {
         Start::FromZero => None,
-        Start::FromHold | Start::Together(_) => Some(
-            HoldSnapshot::new(&base()?)
-                .map_err(|e| Error::Output(format!("hold snapshot: {e}")))?,
-        ),
+        Start::FromHold | Start::Together(_) => Some(Model::try_build(scene)?),
     };
-    let together = match start {
-        Start::Together(k) if k > 1 => match BatchSnapshot::new(&base()?, k) {
+    let together = match (start, &base) {
+        (Start::Together(k), Some(base)) if k > 1 => match BatchSnapshot::new(base, k) {
             Ok(b) => Some(b),
             Err(BatchError::NotCopyable) => None,
             Err(e) => return Err(Error::Output(format!("batch of {k}: {e}"))),
         },
+        _ => None,
+    };
+    // One rollout per world from the hold: asked for, or the scene cannot be batched.
+    let snapshot = match (&base, &together) {
+        (Some(base), None) => Some(
+            HoldSnapshot::new(base).map_err(|e| Error::Output(format!("hold snapshot: {e}")))?,
+        ),
         _ => None,
     };
     let pool = rayon::ThreadPoolBuilder::new()
@@ -119,7 +122,11 @@ pub fn run_batch_with(
         stop,
         ..RolloutOptions::default()
     };
-    let skipped = snapshot.as_ref().map_or(0, |s| s.steps().0);
+    let skipped = match (&together, &snapshot) {
+        (Some(b), _) => b.steps().0,
+        (None, Some(s)) => s.steps().0,
+        (None, None) => 0,
+    };
     let model_of = |timing: &Joints<Ramp>| {
         let mut sc = scene.clone();
         sc.activation.timing = *timing;

@@ -127,6 +127,13 @@ fn cell(v: Option<f64>, prec: usize) -> String {
     v.map_or("—".to_string(), |x| format!("{x:.prec$}"))
 }
 
+/// Peak joint angular velocities as "hip / knee / ankle" (deg/s), or a dash.
+fn omega_cell(w: Option<(f64, f64, f64)>) -> String {
+    w.map_or("—".to_string(), |(hip, knee, ankle)| {
+        format!("{hip:.0} / {knee:.0} / {ankle:.0}")
+    })
+}
+
 /// The comparison as one table (Markdown): per condition the athlete's row, then each
 /// variant's best run: score, toe-off angles (deg), COM and hip vertical velocity (m/s),
 /// push-off (s), peak GRF (N) and its time before toe-off (s), peak joint angular velocities
@@ -139,9 +146,6 @@ pub fn table(scenes: &[Scene], runs: &[ComparedRun]) -> String {
     );
     for scene in scenes {
         let m = &scene.targets;
-        let omega = m.peak_omega_deg_s.map_or("—".to_string(), |w| {
-            format!("{:.0} / {:.0} / {:.0}", w.hip, w.knee, w.ankle)
-        });
         t.push_str(&format!(
             "| {} | athlete | — | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
             scene.name,
@@ -153,14 +157,11 @@ pub fn table(scenes: &[Scene], runs: &[ComparedRun]) -> String {
             cell(m.propulsive_s, 3),
             cell(m.peak_grf_n, 0),
             cell(m.peak_grf_before_toe_off_s, 3),
-            omega,
+            omega_cell(m.peak_omega_deg_s.map(|w| (w.hip, w.knee, w.ankle))),
         ));
         for r in runs.iter().filter(|r| r.condition == scene.name) {
             let s = &r.summary;
             let a = s.angles_toe_off_rad;
-            let omega = r.peak_omega_deg_s.map_or("—".to_string(), |w| {
-                format!("{:.0} / {:.0} / {:.0}", w.hip, w.knee, w.ankle)
-            });
             t.push_str(&format!(
                 "| {} | {} | {:.2} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
                 scene.name,
@@ -174,7 +175,7 @@ pub fn table(scenes: &[Scene], runs: &[ComparedRun]) -> String {
                 cell(s.propulsive_time_s, 3),
                 cell(s.peak_grf_n, 0),
                 cell(s.time_of_peak_grf_before_toe_off_s, 3),
-                omega,
+                omega_cell(r.peak_omega_deg_s.map(|w| (w.hip, w.knee, w.ankle))),
             ));
         }
     }

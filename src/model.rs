@@ -95,32 +95,32 @@ impl World {
             return None;
         }
         let mut w = World::empty();
-        let mut ground = std::collections::HashMap::new();
+        // The fixed bodies (the ground) and their colliders, inserted with the first copy and
+        // shared by all.
+        let mut shared_bodies = std::collections::HashMap::new();
+        let mut shared_colliders = std::collections::HashMap::new();
         let mut places = Vec::with_capacity(copies);
         for _ in 0..copies {
-            let mut body = std::collections::HashMap::new();
-            let mut collider = std::collections::HashMap::new();
+            let mut body = shared_bodies.clone();
+            let mut collider = shared_colliders.clone();
             for (handle, rb) in src.bodies.iter() {
-                let shared = rb.is_fixed();
-                let new = match ground.get(&handle) {
-                    Some(&g) if shared => g,
-                    _ => {
-                        let n = w.bodies.insert(rb.clone());
-                        for &c in rb.colliders() {
-                            let nc = w.colliders.insert_with_parent(
-                                src.colliders[c].clone(),
-                                n,
-                                &mut w.bodies,
-                            );
-                            collider.insert(c, nc);
-                        }
-                        if shared {
-                            ground.insert(handle, n);
-                        }
-                        n
+                if body.contains_key(&handle) {
+                    continue;
+                }
+                let n = w.bodies.insert(rb.clone());
+                body.insert(handle, n);
+                for &c in rb.colliders() {
+                    let nc =
+                        w.colliders
+                            .insert_with_parent(src.colliders[c].clone(), n, &mut w.bodies);
+                    collider.insert(c, nc);
+                    if rb.is_fixed() {
+                        shared_colliders.insert(c, nc);
                     }
-                };
-                body.insert(handle, new);
+                }
+                if rb.is_fixed() {
+                    shared_bodies.insert(handle, n);
+                }
             }
             let mut slot = None;
             for (jh, j) in src.impulse_joints.iter() {
@@ -138,17 +138,10 @@ impl World {
                 ..*a
             };
             let p = &model.placement;
-            let plate_collider = match collider.get(&h.plate_collider) {
-                Some(&c) => c,
-                // The shared ground's collider, inserted with the first copy.
-                None => places
-                    .first()
-                    .map_or(h.plate_collider, |f: &Placement| f.handles.plate_collider),
-            };
             places.push(Placement {
                 handles: Handles {
                     plate: None,
-                    plate_collider,
+                    plate_collider: collider[&h.plate_collider],
                     segments: h.segments.iter().map(b).collect(),
                     foot: b(&h.foot),
                     shanks: b(&h.shanks),

@@ -3,24 +3,9 @@
 mod common;
 
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Command;
 
-use common::{scene_path, scratch};
-
-fn squatjump(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_squatjump"))
-        .args(args)
-        .output()
-        .expect("run squatjump")
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+use common::{scene_path, scratch, squatjump, stderr, stdout};
 
 fn json(args: &[&str]) -> serde_json::Value {
     let o = squatjump(args);

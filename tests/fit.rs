@@ -3,6 +3,8 @@
 
 mod common;
 
+use common::squatjump;
+
 use std::path::Path;
 
 use rand_chacha::rand_core::{Rng, SeedableRng};
@@ -202,14 +204,6 @@ fn model_a_recovers_a_known_hip_surface() {
         "{}",
         m.stats.rms_nm
     );
-}
-
-fn squatjump(args: &[&str]) -> std::process::Output {
-    std::process::Command::new(env!("CARGO_BIN_EXE_squatjump"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("run squatjump")
 }
 
 /// Runs `fit-torque` on a CSV text and returns (success, stderr).

@@ -7,18 +7,11 @@ mod common;
 
 use std::collections::HashSet;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Stdio};
 use std::sync::OnceLock;
 use std::time::{Duration, Instant};
 
-use common::{scene_path, scratch};
-
-fn squatjump(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_squatjump"))
-        .args(args)
-        .output()
-        .expect("run squatjump")
-}
+use common::{scene_path, scratch, squatjump};
 
 /// The report of one SJbw run, written once for every test of this file.
 struct Fixture {

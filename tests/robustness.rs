@@ -11,22 +11,7 @@ use std::time::{Duration, Instant};
 use rand_chacha::rand_core::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use common::{scene_path, scratch};
-
-fn squatjump(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_squatjump"))
-        .args(args)
-        .output()
-        .expect("run squatjump")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
+use common::{scene_path, scratch, squatjump, stderr, stdout};
 
 fn code(o: &Output) -> i32 {
     o.status.code().expect("exited, not killed")

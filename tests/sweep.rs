@@ -7,17 +7,7 @@ mod common;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use common::{scene_path, scratch};
-
-fn squatjump(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_squatjump"))
-        .args(args)
-        .env_remove("SLURM_ARRAY_TASK_ID")
-        .env_remove("SLURM_ARRAY_TASK_COUNT")
-        .env_remove("SLURM_ARRAY_TASK_MIN")
-        .output()
-        .expect("the binary runs")
-}
+use common::{scene_path, scratch, squatjump, stderr};
 
 fn ok(args: &[&str]) -> Output {
     let o = squatjump(args);
@@ -29,8 +19,18 @@ fn ok(args: &[&str]) -> Output {
     o
 }
 
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
+/// Runs shard `shard` ("K/N") of the sweep file `sweep` into `out` on one thread.
+fn shard(sweep: &str, out: &Path, which: &str) -> Output {
+    ok(&[
+        "sweep",
+        sweep,
+        "--out",
+        out.to_str().unwrap(),
+        "--shard",
+        which,
+        "--threads",
+        "1",
+    ])
 }
 
 /// Writes a sweep file into `dir`; `body` is everything after the scene line.
@@ -105,17 +105,7 @@ fn a_local_sweep_and_its_shards_merged_give_identical_tables() {
             "2",
         ]);
         for k in 0..shards {
-            let shard = format!("{k}/{shards}");
-            ok(&[
-                "sweep",
-                sweep_s,
-                "--out",
-                sharded.to_str().unwrap(),
-                "--shard",
-                &shard,
-                "--threads",
-                "1",
-            ]);
+            shard(sweep_s, &sharded, &format!("{k}/{shards}"));
         }
         // A shard run does not merge: the merge is its own command.
         assert!(!sharded.join("table.csv").exists());
@@ -207,27 +197,9 @@ fn a_shard_killed_mid_way_and_rerun_completes_without_duplicated_or_corrupt_poin
     let sweep_s = sweep.to_str().unwrap();
     let whole = dir.join("whole");
     let started = std::time::Instant::now();
-    ok(&[
-        "sweep",
-        sweep_s,
-        "--out",
-        whole.to_str().unwrap(),
-        "--shard",
-        "0/2",
-        "--threads",
-        "1",
-    ]);
+    shard(sweep_s, &whole, "0/2");
     let whole_s = started.elapsed().as_secs_f64();
-    ok(&[
-        "sweep",
-        sweep_s,
-        "--out",
-        whole.to_str().unwrap(),
-        "--shard",
-        "1/2",
-        "--threads",
-        "1",
-    ]);
+    shard(sweep_s, &whole, "1/2");
     ok(&["sweep-merge", whole.to_str().unwrap()]);
 
     let killed = dir.join("killed");
@@ -274,32 +246,14 @@ fn a_shard_killed_mid_way_and_rerun_completes_without_duplicated_or_corrupt_poin
         assert_eq!(v["index"].as_u64().unwrap() % 2, 0, "{f}");
     }
     // Rerun the shard: it skips the points done and runs the rest; then the other shard.
-    let o = ok(&[
-        "sweep",
-        sweep_s,
-        "--out",
-        killed.to_str().unwrap(),
-        "--shard",
-        "0/2",
-        "--threads",
-        "1",
-    ]);
+    let o = shard(sweep_s, &killed, "0/2");
     let said = String::from_utf8_lossy(&o.stdout).into_owned();
     assert!(
         said.contains(&format!("{} skipped", partial.len())),
         "the rerun should skip the {} points done: {said}",
         partial.len()
     );
-    ok(&[
-        "sweep",
-        sweep_s,
-        "--out",
-        killed.to_str().unwrap(),
-        "--shard",
-        "1/2",
-        "--threads",
-        "1",
-    ]);
+    shard(sweep_s, &killed, "1/2");
     ok(&["sweep-merge", killed.to_str().unwrap()]);
     let names = point_files(&killed);
     assert_eq!(names.len(), 24, "{names:?}");

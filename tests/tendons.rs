@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{scene, sets, SHIPPED};
+use common::{scene, sets, squatjump, SHIPPED};
 use squatjump::analysis::{net_vertical_impulse, summarize};
 use squatjump::rollout::{Rollout, RolloutResult};
 use squatjump::scene::{Joints, Tendon, DEFAULT_FALL, DEFAULT_TENDONS};
@@ -332,14 +332,6 @@ fn the_fall_adds_named_bounded_search_variables() {
         squatjump::output::model_label(&scene("sj_bw.ron", &[])),
         "B"
     );
-}
-
-fn squatjump(args: &[&str]) -> std::process::Output {
-    std::process::Command::new(env!("CARGO_BIN_EXE_squatjump"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("run squatjump")
 }
 
 /// `match` works unchanged with both options set from the command line: the fall's variables

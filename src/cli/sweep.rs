@@ -241,23 +241,14 @@ pub(crate) fn sweep_merge(a: &MergeArgs) -> anyhow::Result<()> {
         let (svg, png) = merge::write_chart(&a.dir, &chart)?;
         println!("wrote {} and {}", svg.display(), png.display());
     }
-    let mut problems = Vec::new();
-    if !t.missing.is_empty() {
-        problems.push(format!(
-            "{} of {} points missing: {}",
-            t.missing.len(),
-            t.rows.len(),
-            ranges(&t.missing)
-        ));
-    }
-    if !t.failed.is_empty() {
-        problems.push(format!(
-            "{} of {} points failed: {}",
-            t.failed.len(),
-            t.rows.len(),
-            ranges(&t.failed)
-        ));
-    }
+    let problems: Vec<String> = [("missing", &t.missing), ("failed", &t.failed)]
+        .into_iter()
+        .filter(|(_, points)| !points.is_empty())
+        .map(|(what, points)| {
+            let (n, all) = (points.len(), t.rows.len());
+            format!("{n} of {all} points {what}: {}", ranges(points))
+        })
+        .collect();
     if problems.is_empty() || a.allow_missing {
         for p in &problems {
             eprintln!("note: {p}");

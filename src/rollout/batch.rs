@@ -9,8 +9,6 @@
 //! continues up to that many models built from the same scene with other activation timings,
 //! in lock-step, each retired (its bodies disabled) when it ends.
 
-use std::borrow::Cow;
-
 use crate::engine::rapier::prelude::*;
 use crate::model::{Model, Placement, World};
 
@@ -84,26 +82,26 @@ fn step_members(
     for (m, a) in members.iter_mut().zip(applied.iter()) {
         let Some(a) = *a else { continue };
         std::mem::swap(world, &mut m.world);
-        if !m.after_physics(a, |_| {}) {
-            m.retire();
-        }
+        let running = m.after_physics(a, |_| {});
         std::mem::swap(world, &mut m.world);
+        if !running {
+            retire(world, m.place);
+        }
     }
     true
 }
 
-impl Rollout<'_> {
-    /// Takes this rollout's copy out of the simulation of a shared world.
-    fn retire(&mut self) {
-        let h = &self.place.handles;
-        for &b in &h.segments {
-            if let Some(rb) = self.world.bodies.get_mut(b) {
-                rb.set_enabled(false);
-            }
+/// Takes the copy at `place` out of the simulation of a shared world: its bodies and its toe
+/// slot disabled.
+fn retire(world: &mut World, place: &Placement) {
+    let h = &place.handles;
+    for &b in &h.segments {
+        if let Some(rb) = world.bodies.get_mut(b) {
+            rb.set_enabled(false);
         }
-        if let Some(j) = self.world.impulse_joints.get_mut(h.toe_slot, false) {
-            j.data.set_enabled(false);
-        }
+    }
+    if let Some(j) = world.impulse_joints.get_mut(h.toe_slot, false) {
+        j.data.set_enabled(false);
     }
 }
 
@@ -123,7 +121,7 @@ impl BatchSnapshot {
         let mut members: Vec<Rollout<'_>> = Vec::with_capacity(copies);
         for place in &places {
             let empty = Box::new(World::empty());
-            let mut r = Rollout::bare(model, options, Cow::Owned(place.clone()), empty);
+            let mut r = Rollout::bare(model, options, place, empty);
             std::mem::swap(&mut world, &mut r.world);
             r.start_here();
             std::mem::swap(&mut world, &mut r.world);
@@ -140,17 +138,19 @@ impl BatchSnapshot {
         }
         let holds = members
             .into_iter()
-            .map(|r| {
-                let mut h = HoldSnapshot::of(r);
-                h.take_world();
-                h
-            })
+            // Each member's own world is empty: `world` holds every copy.
+            .map(HoldSnapshot::of)
             .collect();
         Ok(BatchSnapshot {
             world: *world,
             places,
             holds,
         })
+    }
+
+    /// Steps the snapshot covers (the hold), and its time, s (as [`HoldSnapshot::steps`]).
+    pub fn steps(&self) -> (usize, f64) {
+        self.holds[0].steps()
     }
 
     /// How many rollouts one [`BatchSnapshot::run`] can take.
@@ -175,7 +175,7 @@ impl BatchSnapshot {
         let mut world = Box::new(self.world.clone());
         let mut members = Vec::with_capacity(models.len());
         for (i, model) in models.iter().enumerate() {
-            let place = Cow::Owned(self.places[i].clone());
+            let place = &self.places[i];
             let r = self.holds[i]
                 .continue_in(model, options, place, Box::new(World::empty()), false)
                 .map_err(BatchError::Snapshot)?;
@@ -183,14 +183,8 @@ impl BatchSnapshot {
         }
         super::STARTED.fetch_add(members.len(), std::sync::atomic::Ordering::Relaxed);
         // Unused copies: taken out before the first step.
-        if let Some(model) = models.first() {
-            for place in &self.places[models.len()..] {
-                let empty = Box::new(World::empty());
-                let mut idle = Rollout::bare(model, options, Cow::Borrowed(place), empty);
-                std::mem::swap(&mut world, &mut idle.world);
-                idle.retire();
-                std::mem::swap(&mut world, &mut idle.world);
-            }
+        for place in &self.places[models.len()..] {
+            retire(&mut world, place);
         }
         let mut pipeline = PhysicsPipeline::new();
         let mut applied = Vec::with_capacity(members.len());

@@ -55,7 +55,7 @@ pub struct Rollout<'m> {
     model: &'m Model,
     /// Where the model's parts are in `world`: the model's own placement, or its copy's in a
     /// batch ([`BatchSnapshot`]).
-    place: std::borrow::Cow<'m, Placement>,
+    place: &'m Placement,
     /// The world being stepped (a clone of the model's).
     pub world: Box<World>,
     pipeline: PhysicsPipeline,
@@ -106,7 +106,7 @@ impl<'m> Rollout<'m> {
         let mut r = Rollout::bare(
             model,
             options,
-            std::borrow::Cow::Borrowed(&model.placement),
+            &model.placement,
             Box::new(model.world.clone()),
         );
         r.start_here();
@@ -118,7 +118,7 @@ impl<'m> Rollout<'m> {
     fn bare(
         model: &'m Model,
         options: RolloutOptions,
-        place: std::borrow::Cow<'m, Placement>,
+        place: &'m Placement,
         world: Box<World>,
     ) -> Self {
         Rollout {

@@ -77,7 +77,7 @@ impl HoldSnapshot {
             drive: Drive::Model,
         };
         // Not counted by `rollouts_started`: the hold is not a rollout.
-        let place = std::borrow::Cow::Borrowed(&model.placement);
+        let place = &model.placement;
         let world = Box::new(model.world.clone());
         let mut r = Rollout::bare(model, options, place, world).record_poses();
         r.start_here();
@@ -107,11 +107,6 @@ impl HoldSnapshot {
             constraint: r.constraint,
             actuators: r.actuators,
         }
-    }
-
-    /// The snapshot's world, left empty (a batch keeps the world of all its copies itself).
-    pub(super) fn take_world(&mut self) -> World {
-        std::mem::replace(&mut self.world, World::empty())
     }
 
     /// Steps the snapshot covers (the hold), and its time, s.
@@ -146,7 +141,7 @@ impl HoldSnapshot {
         options: RolloutOptions,
         poses: bool,
     ) -> Result<Rollout<'m>, SnapshotError> {
-        let place = std::borrow::Cow::Borrowed(&model.placement);
+        let place = &model.placement;
         let world = Box::new(self.world.clone());
         let r = self.continue_in(model, options, place, world, poses)?;
         super::STARTED.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
@@ -160,7 +155,7 @@ impl HoldSnapshot {
         &self,
         model: &'m Model,
         options: RolloutOptions,
-        place: std::borrow::Cow<'m, crate::model::Placement>,
+        place: &'m crate::model::Placement,
         world: Box<World>,
         poses: bool,
     ) -> Result<Rollout<'m>, SnapshotError> {
@@ -182,7 +177,7 @@ impl HoldSnapshot {
         r.actuators = self.actuators;
         if let StopAt::Standing(_) = options.stop {
             // The standing bar height comes from the start posture, as in `Rollout::new`.
-            let place = std::borrow::Cow::Borrowed(&model.placement);
+            let place = &model.placement;
             let mut start = Rollout::bare(model, options, place, Box::new(model.world.clone()));
             start.start_here();
             r.standing_bar_y = start.standing_bar_y;

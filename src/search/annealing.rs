@@ -372,15 +372,8 @@ impl Points for Evaluator<'_> {
     }
 
     fn evaluate(&self, xs: &[Vec<f64>]) {
-        // New points in groups stepped together; the rest (already known) from the memo.
-        let mut seen = std::collections::HashSet::new();
-        let distinct: Vec<&Vec<f64>> = xs.iter().filter(|x| seen.insert(key(x))).collect();
-        self.prefetch(&distinct);
-        self.pool.install(|| {
-            xs.par_iter().for_each(|x| {
-                self.value(x);
-            })
-        });
+        // The new points, in groups stepped together; known (and repeated) ones are skipped.
+        self.prefetch(&xs.iter().collect::<Vec<_>>());
     }
 
     fn record(&self, x: &[f64], s: f64) {

@@ -391,6 +391,10 @@ fn check_action(path: &Path, action: &Action, base: &Scene) -> Result<()> {
         crate::search::check_method(&super::exec::method(m, goal_default))
             .map_err(|e| bad("method", e.to_string()))
     };
+    let check_budget = |budget: usize| match budget {
+        0 => Err(bad("budget", "must be at least 1".into())),
+        _ => Ok(()),
+    };
     match action {
         Action::Run { .. } => {}
         Action::Match {
@@ -398,17 +402,13 @@ fn check_action(path: &Path, action: &Action, base: &Scene) -> Result<()> {
             budget,
             score,
         } => {
-            if *budget == 0 {
-                return Err(bad("budget", "must be at least 1".into()));
-            }
+            check_budget(*budget)?;
             check_method(method, 0.1)?;
             let terms = score_terms(base, score).map_err(|m| bad("score", m))?;
             crate::search::check_targets(base, &terms).map_err(|e| bad("score", e.to_string()))?;
         }
         Action::Optimize { method, budget, .. } => {
-            if *budget == 0 {
-                return Err(bad("budget", "must be at least 1".into()));
-            }
+            check_budget(*budget)?;
             check_method(method, 0.2)?;
         }
         Action::Loads {
@@ -416,9 +416,7 @@ fn check_action(path: &Path, action: &Action, base: &Scene) -> Result<()> {
             method,
             budget,
         } => {
-            if *budget == 0 {
-                return Err(bad("budget", "must be at least 1".into()));
-            }
+            check_budget(*budget)?;
             if loads.is_empty() {
                 return Err(bad("loads", "give at least one load".into()));
             }
@@ -444,9 +442,7 @@ fn check_action(path: &Path, action: &Action, base: &Scene) -> Result<()> {
             if *step_ms == 0 {
                 return Err(bad("step_ms", "must be at least 1".into()));
             }
-            if *budget == 0 {
-                return Err(bad("budget", "must be at least 1".into()));
-            }
+            check_budget(*budget)?;
             if let Some(s) = span_ms {
                 if !(s.is_finite() && *s > 0.0) {
                     return Err(bad("span_ms", format!("must be > 0, got {s}")));

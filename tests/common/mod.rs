@@ -2,6 +2,7 @@
 #![allow(dead_code)]
 
 use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
 
 use squatjump::search::{Method, SearchOptions};
 use squatjump::{load_scene, Model, Override, RolloutOptions, RolloutResult, Scene, StopAt};
@@ -78,4 +79,27 @@ pub fn annealing(per_variable: usize, cooling: f64, t_min: f64) -> Method {
         t_min,
         lookahead: 2,
     }
+}
+
+/// Runs the binary with `args` from the package root, outside any Slurm array (a sweep reads
+/// its shard from `SLURM_ARRAY_TASK_*`).
+pub fn squatjump(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_squatjump"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .env_remove("SLURM_ARRAY_TASK_ID")
+        .env_remove("SLURM_ARRAY_TASK_COUNT")
+        .env_remove("SLURM_ARRAY_TASK_MIN")
+        .output()
+        .expect("run squatjump")
+}
+
+/// A run's standard output, as text.
+pub fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+/// A run's standard error, as text.
+pub fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
 }
