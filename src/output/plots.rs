@@ -141,7 +141,7 @@ pub fn svg(chart: &Chart) -> Result<String> {
     let mut text = String::new();
     {
         let root = SVGBackend::with_string(&mut text, chart.size()).into_drawing_area();
-        draw(&root, chart).map_err(|e| plot_error(chart, e))?;
+        draw(&root, chart, Joins::Polyline).map_err(|e| plot_error(chart, e))?;
         root.present()
             .map_err(|e| plot_error(chart, e.to_string()))?;
     }
@@ -152,7 +152,7 @@ pub fn svg(chart: &Chart) -> Result<String> {
 pub fn png(chart: &Chart, path: &Path) -> Result<()> {
     register_font()?;
     let root = BitMapBackend::new(path, chart.size()).into_drawing_area();
-    draw(&root, chart).map_err(|e| plot_error(chart, e))?;
+    draw(&root, chart, Joins::Segments).map_err(|e| plot_error(chart, e))?;
     root.present()
         .map_err(|e| plot_error(chart, format!("{}: {e}", path.display())))
 }
@@ -208,9 +208,21 @@ fn range(values: impl Iterator<Item = f64>) -> std::ops::Range<f64> {
     (lo - pad)..(hi + pad)
 }
 
+/// How a line series is stroked.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Joins {
+    /// One polyline (SVG: the viewer joins the segments, with a miter limit).
+    Polyline,
+    /// Each segment on its own: the bitmap backend widens a polyline with unlimited miter
+    /// joins, so a curve that reverses sharply (a stiff contact's spikes) would draw spikes
+    /// far past the plot area, through the axes and the title.
+    Segments,
+}
+
 fn draw<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     chart: &Chart,
+    joins: Joins,
 ) -> std::result::Result<(), String> {
     let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
     root.fill(&WHITE).map_err(e)?;
@@ -266,6 +278,12 @@ fn draw<DB: DrawingBackend>(
                 .collect();
             let style = col.stroke_width(2);
             let anno = match s.kind {
+                SeriesKind::Line if joins == Joins::Segments => c
+                    .draw_series(
+                        pts.windows(2)
+                            .map(|w| PathElement::new(vec![w[0], w[1]], style)),
+                    )
+                    .map_err(e)?,
                 SeriesKind::Line => c.draw_series(LineSeries::new(pts, style)).map_err(e)?,
                 SeriesKind::Dashed => c
                     .draw_series(DashedLineSeries::new(pts, 8, 5, style))

@@ -94,9 +94,11 @@
     }
     var p = points(f, i), u = scale / 100;
     ctx.clearRect(0, 0, W, H);
-    // Ground and force plate.
+    // Ground and force plate: the ground's surface is the plate's top (a compliant plate
+    // sinks under the load; the rigid ground is at y = 0).
+    var ground = Y([0, p.plateY]);
     ctx.fillStyle = "#c9ced4";
-    ctx.fillRect(0, Y([0, 0]), W, H - Y([0, 0]));
+    ctx.fillRect(0, ground, W, H - ground);
     var px0 = -0.1, px1 = f.sole_length_m + f.toe_links * f.toe_link_m + 0.1;
     ctx.fillStyle = "#8d99a6";
     ctx.fillRect(X([px0, 0]), Y([0, p.plateY]), (px1 - px0) * scale, 0.03 * scale);

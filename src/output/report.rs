@@ -189,9 +189,12 @@ pub fn report_charts(report: &Report) -> Vec<Chart> {
     out
 }
 
-/// Writes the report directory `dir` (atomically, see [`write_dir_atomic`]).
+/// Writes the report directory `dir` (atomically, see [`write_dir_atomic`]) and says where
+/// on standard error (so that a `--json` standard output stays pure JSON).
 pub fn write_report(dir: &Path, report: &Report) -> Result<()> {
-    write_dir_atomic(dir, |tmp| fill_report(tmp, report))
+    write_dir_atomic(dir, |tmp| fill_report(tmp, report))?;
+    eprintln!("report written to {}", dir.join("report.html").display());
+    Ok(())
 }
 
 fn write(dir: &Path, name: &str, bytes: &[u8]) -> Result<()> {
