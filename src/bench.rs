@@ -52,8 +52,11 @@ pub struct Timed {
     pub steps: usize,
     /// Simulated time, s.
     pub sim_s: f64,
-    /// Wall time of this rollout (building its model included), s.
+    /// Wall time of this rollout (building its model included), s; of a rollout stepped in
+    /// a group, its group's wall time over the group's size.
     pub wall_s: f64,
+    /// Rollouts stepped together in this rollout's world (1: alone), consecutive in a batch.
+    pub group: usize,
     /// Jump height, m (`None` without a jump) — the same for a seed whatever the threads.
     pub jump_height_m: Option<f64>,
 }
@@ -132,10 +135,11 @@ pub fn run_batch_with(
         sc.activation.timing = *timing;
         Model::build(&sc)
     };
-    let timed = |result: &crate::rollout::RolloutResult, wall_s: f64| Timed {
+    let timed = |result: &crate::rollout::RolloutResult, wall_s: f64, group: usize| Timed {
         steps: result.steps - skipped,
         sim_s: result.steps as f64 * result.dt,
         wall_s,
+        group,
         jump_height_m: crate::analysis::summarize(result).jump_height_m,
     };
     if let Some(batch) = &together {
@@ -155,7 +159,7 @@ pub fn run_batch_with(
                         .iter()
                         .map(|r| {
                             tick();
-                            timed(r, wall_s)
+                            timed(r, wall_s, group.len())
                         })
                         .collect()
                 })
@@ -178,7 +182,7 @@ pub fn run_batch_with(
                 };
                 let wall_s = start.elapsed().as_secs_f64();
                 tick();
-                timed(&result, wall_s)
+                timed(&result, wall_s, 1)
             })
             .collect()
     }))
@@ -201,14 +205,36 @@ pub struct BenchReport {
     pub us_per_step: f64,
     /// Simulated seconds per wall second (all threads).
     pub sim_s_per_wall_s: f64,
-    /// Median wall time of one rollout, ms.
+    /// Median wall time of one rollout, ms (of rollouts stepped in groups, each one's
+    /// group time over the group's size: see `median_group_ms`).
     pub median_rollout_ms: f64,
-    /// 10th and 90th percentiles of one rollout's wall time, ms.
+    /// 10th and 90th percentiles of one rollout's wall time, ms (as `median_rollout_ms`).
     pub rollout_ms_p10_p90: [f64; 2],
+    /// Mean wall time of one rollout, ms.
+    pub mean_rollout_ms: f64,
+    /// Most rollouts stepped together in one world (1: each rollout alone, timed itself).
+    pub rollouts_per_group: usize,
+    /// Groups timed (the rollouts when each is alone).
+    pub groups: usize,
+    /// Median wall time of one group of rollouts stepped together, ms (`None`: alone).
+    pub median_group_ms: Option<f64>,
+    /// 10th and 90th percentiles of one group's wall time, ms (`None`: alone).
+    pub group_ms_p10_p90: Option<[f64; 2]>,
     /// Mean steps per rollout.
     pub mean_steps: f64,
     /// Throughput over the original package's 2 s per rollout.
     pub speedup_vs_original: f64,
+}
+
+/// The `q` quantile of some values (the nearest rank; 0 of none).
+fn quantile(values: &[f64], q: f64) -> f64 {
+    let mut v = values.to_vec();
+    v.sort_by(f64::total_cmp);
+    if v.is_empty() {
+        0.0
+    } else {
+        v[((v.len() - 1) as f64 * q).round() as usize]
+    }
 }
 
 /// Summarises a timed batch.
@@ -217,15 +243,17 @@ pub fn report(timed: &[Timed], threads: usize, wall_s: f64) -> BenchReport {
     let steps: usize = timed.iter().map(|t| t.steps).sum();
     let sim: f64 = timed.iter().map(|t| t.sim_s).sum();
     let busy: f64 = timed.iter().map(|t| t.wall_s).sum();
-    let mut ms: Vec<f64> = timed.iter().map(|t| t.wall_s * 1e3).collect();
-    ms.sort_by(f64::total_cmp);
-    let quantile = |q: f64| {
-        if ms.is_empty() {
-            0.0
-        } else {
-            ms[((ms.len() - 1) as f64 * q).round() as usize]
-        }
-    };
+    let ms: Vec<f64> = timed.iter().map(|t| t.wall_s * 1e3).collect();
+    // One time per group: a group's rollouts are consecutive and share its time.
+    let mut group_ms = Vec::new();
+    let mut i = 0;
+    while i < timed.len() {
+        let g = timed[i].group.max(1);
+        group_ms.push(timed[i].wall_s * g as f64 * 1e3);
+        i += g;
+    }
+    let per_group = timed.iter().map(|t| t.group).max().unwrap_or(1).max(1);
+    let grouped = per_group > 1;
     let rollouts_per_s = timed.len() as f64 / wall_s;
     BenchReport {
         rollouts: timed.len(),
@@ -235,8 +263,13 @@ pub fn report(timed: &[Timed], threads: usize, wall_s: f64) -> BenchReport {
         steps_per_s: steps as f64 / wall_s,
         us_per_step: busy / steps.max(1) as f64 * 1e6,
         sim_s_per_wall_s: sim / wall_s,
-        median_rollout_ms: quantile(0.5),
-        rollout_ms_p10_p90: [quantile(0.1), quantile(0.9)],
+        median_rollout_ms: quantile(&ms, 0.5),
+        rollout_ms_p10_p90: [quantile(&ms, 0.1), quantile(&ms, 0.9)],
+        mean_rollout_ms: busy / n * 1e3,
+        rollouts_per_group: per_group,
+        groups: group_ms.len(),
+        median_group_ms: grouped.then(|| quantile(&group_ms, 0.5)),
+        group_ms_p10_p90: grouped.then(|| [quantile(&group_ms, 0.1), quantile(&group_ms, 0.9)]),
         mean_steps: steps as f64 / n,
         speedup_vs_original: rollouts_per_s * ORIGINAL_ROLLOUT_S,
     }

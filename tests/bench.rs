@@ -47,6 +47,7 @@ fn the_report_computes_its_figures_from_the_rollouts() {
         steps,
         sim_s,
         wall_s,
+        group: 1,
         jump_height_m: None,
     };
     let timed = [
