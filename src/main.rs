@@ -35,11 +35,23 @@ fn progress(len: u64, what: &str) -> indicatif::ProgressBar {
     }
     let bar = indicatif::ProgressBar::new(len);
     if let Ok(style) = indicatif::ProgressStyle::with_template(&format!(
-        "{{bar:40}} {{pos}}/{{len}} {what} {{per_sec}} eta {{eta}}"
+        "{{bar:40}} {{pos}}/{{len}} {what} {{per_sec}} {{eta}}"
     )) {
-        bar.set_style(style);
+        bar.set_style(style.with_key("eta", settled_eta));
     }
     bar
+}
+
+/// The time left at the mean rate so far, shown once it has settled: after 2 s and 5 % of
+/// the work (a batch's first items finish together, after its slowest start).
+fn settled_eta(state: &indicatif::ProgressState, w: &mut dyn std::fmt::Write) {
+    let (pos, len, elapsed) = (state.pos(), state.len().unwrap_or(0), state.elapsed());
+    if pos == 0 || elapsed.as_secs_f64() < 2.0 || pos * 20 < len {
+        let _ = w.write_str("eta …");
+        return;
+    }
+    let left = elapsed.as_secs_f64() * len.saturating_sub(pos) as f64 / pos as f64;
+    let _ = write!(w, "eta {:.0} s", left);
 }
 
 /// Rollouts that continue through the flight to landing (for the flight time).
@@ -118,6 +130,8 @@ fn run() -> anyhow::Result<()> {
         } => {
             let contacts = scene.contact.take();
             let base = squatjump::load_scene(&scene.scene, &scene.overrides())?;
+            let shipped = squatjump::load_scene(&scene.scene, &[])?;
+            let condition = output::Condition::new(&shipped, &scene.overrides(), &base);
             let names: Vec<String> = match contacts {
                 None => base.contact_settings.keys().cloned().collect(),
                 Some(list) => list.split(',').map(|n| n.trim().to_string()).collect(),
@@ -180,7 +194,7 @@ fn run() -> anyhow::Result<()> {
             if json {
                 println!("{}", serde_json::to_string_pretty(&runs)?);
             } else {
-                print!("{}", output::compare_table(&base, &runs));
+                print!("{}", output::compare_table_of(&base, &condition, &runs));
             }
         }
         Command::Match { search, score } => {
@@ -283,6 +297,7 @@ fn run() -> anyhow::Result<()> {
                 search.write_scene.is_none(),
                 "--write-scene does not apply to `loads`"
             );
+            let text_to_stderr = one_on_stdout(&[(dash(&search.out), "--out -")], search.json)?;
             let sc = squatjump::load_scene(&search.scene.scene, &search.scene.overrides())?;
             let options = loads::LoadsOptions {
                 search: search.options(0.2)?,
@@ -293,7 +308,7 @@ fn run() -> anyhow::Result<()> {
             bar.finish_and_clear();
             let json = serde_json::to_string_pretty(&report)?;
             if let Some(path) = &search.out {
-                output::write_atomic(path, json.as_bytes())?;
+                output::write_output(path, json.as_bytes())?;
             }
             if search.json {
                 println!("{json}");
@@ -302,10 +317,12 @@ fn run() -> anyhow::Result<()> {
                     eprintln!("note: {m}");
                 }
             } else {
-                print!(
-                    "{}",
-                    output::predict::loads_text(&sc, &report, options.search.threads)
-                );
+                let text = output::predict::loads_text(&sc, &report, options.search.threads);
+                if text_to_stderr {
+                    eprint!("{text}");
+                } else {
+                    print!("{text}");
+                }
             }
             if let Some(dir) = &search.report {
                 loads_report(dir, &sc, &report)?;
@@ -344,6 +361,14 @@ fn run() -> anyhow::Result<()> {
                 angle_tol_deg >= 0.0 && height_tol_m >= 0.0,
                 "--angle-tol-deg and --height-tol-m must be >= 0"
             );
+            let text_to_stderr = one_on_stdout(
+                &[
+                    (dash(&search.out), "--out -"),
+                    (dash(&csv), "--csv -"),
+                    (dash(&search.write_scene), "--write-scene -"),
+                ],
+                search.json,
+            )?;
             let mut overrides = vec![Override::Set(format!("integration.end_s={end_s:?}"))];
             overrides.extend(search.scene.overrides());
             let sc = squatjump::load_scene(&search.scene.scene, &overrides)?;
@@ -368,10 +393,10 @@ fn run() -> anyhow::Result<()> {
             bar.finish_and_clear();
             let json = serde_json::to_string_pretty(&report)?;
             if let Some(path) = &search.out {
-                output::write_atomic(path, json.as_bytes())?;
+                output::write_output(path, json.as_bytes())?;
             }
             if let (Some(path), Some(lift)) = (&csv, &lift) {
-                output::write_atomic(path, &output::record_csv(&lift.record)?)?;
+                output::write_output(path, &output::record_csv(&lift.record)?)?;
             }
             if let (Some(path), Some(kg), Some(t)) =
                 (&search.write_scene, report.one_rep_max_kg, &report.timings)
@@ -379,10 +404,12 @@ fn run() -> anyhow::Result<()> {
                 let mut loaded = predict::with_load(&sc, kg);
                 loaded.search_bounds = options.bounds;
                 let best = with_timings(&loaded, &Goal::Lift(options.standing), t)?;
-                output::write_atomic(path, squatjump::scene::to_ron(&best)?.as_bytes())?;
+                output::write_output(path, squatjump::scene::to_ron(&best)?.as_bytes())?;
             }
             if search.json {
                 println!("{json}");
+            } else if text_to_stderr {
+                eprint!("{}", output::predict::one_rep_max_text(&sc, &report));
             } else {
                 print!("{}", output::predict::one_rep_max_text(&sc, &report));
             }
@@ -404,66 +431,90 @@ fn run() -> anyhow::Result<()> {
             csv,
             sto,
             report,
-        } => {
-            let sc = squatjump::load_scene(&scene.scene, &scene.overrides())?;
-            let measured = squatjump::scene::load_measured_grf(&sc)?;
-            let model = Model::try_build(&sc).map_err(|e| Internal(e.to_string()))?;
-            let result = if report.is_some() {
-                squatjump::rollout::simulate_with_poses(&model, landing())
-            } else {
-                squatjump::simulate(&model, landing())
-            };
-            let summary = analysis::summarize_against(&result, measured.as_ref());
-            if let Some(path) = csv {
-                output::write_atomic(&path, &output::record_csv(&result.record)?)?;
-                // FILE.json beside FILE.csv: the scene's settings and the summary.
-                let mut sidecar = path.clone().into_os_string();
-                sidecar.push(".json");
-                output::write_atomic(
-                    std::path::Path::new(&sidecar),
-                    &output::run_settings_json(&sc, &summary)?,
-                )?;
-            }
-            if let Some(path) = sto {
-                output::write_atomic(&path, &output::sto::record_sto(&sc.name, &result.record))?;
-            }
-            if let Some(dir) = &report {
-                output::report::write_report(
-                    dir,
-                    &output::report::Report {
-                        title: format!("{} — run", sc.name),
-                        notes: vec![format!(
-                            "model {:?}, contact {}, dt {} s, hold {} s, outcome {}",
-                            sc.torque_model,
-                            sc.contact,
-                            sc.integration.dt_s,
-                            sc.hold_s,
-                            summary.outcome.name()
-                        )],
-                        runs: vec![output::report::ReportRun {
-                            label: "simulated",
-                            scene: &sc,
-                            result: &result,
-                        }],
-                        measured_grf: measured.as_ref(),
-                        summary_json: serde_json::to_value(&summary)?,
-                        history: None,
-                        extra_charts: Vec::new(),
-                    },
-                )?;
-            }
-            if json {
-                println!("{}", serde_json::to_string_pretty(&summary)?);
-            } else {
-                print!(
-                    "{}",
-                    output::human_summary(&sc, &summary, &analysis::extras(&result))
-                );
-            }
-            require_jump(&format!("the run of {}", sc.name), &summary)?;
-        }
+        } => run_command(&scene, json, csv, sto, report)?,
     }
     Ok(())
+}
+
+/// `squatjump run`. `-` as the CSV or storage file is standard output; the human summary
+/// then goes to standard error, and `--json` beside it is refused (two documents on one
+/// stream).
+fn run_command(
+    scene: &SceneArgs,
+    json: bool,
+    csv: Option<PathBuf>,
+    sto: Option<PathBuf>,
+    report: Option<PathBuf>,
+) -> anyhow::Result<()> {
+    let text_to_stderr = one_on_stdout(&[(dash(&csv), "--csv -"), (dash(&sto), "--sto -")], json)?;
+    let overrides = scene.overrides();
+    let sc = squatjump::load_scene(&scene.scene, &overrides)?;
+    let shipped = squatjump::load_scene(&scene.scene, &[])?;
+    let condition = output::Condition::new(&shipped, &overrides, &sc);
+    let measured = squatjump::scene::load_measured_grf(&sc)?;
+    let model = Model::try_build(&sc).map_err(|e| Internal(e.to_string()))?;
+    let result = if report.is_some() {
+        squatjump::rollout::simulate_with_poses(&model, landing())
+    } else {
+        squatjump::simulate(&model, landing())
+    };
+    let summary = analysis::summarize_against(&result, measured.as_ref());
+    if let Some(path) = &csv {
+        // FILE.json beside FILE.csv: the scene's settings and the summary; none beside
+        // standard output or a special file (a FIFO, a device).
+        let sidecar = output::is_regular_or_new(path).then(|| {
+            let mut s = path.clone().into_os_string();
+            s.push(".json");
+            PathBuf::from(s)
+        });
+        output::write_output(path, &output::record_csv(&result.record)?)?;
+        match sidecar {
+            Some(p) => output::write_atomic(&p, &output::run_settings_json(&sc, &summary)?)?,
+            None => eprintln!(
+                "note: {} is not a regular file, so no settings JSON is written beside it",
+                path.display()
+            ),
+        }
+    }
+    if let Some(path) = &sto {
+        output::write_output(path, &output::sto::record_sto(&sc.name, &result.record))?;
+    }
+    if let Some(dir) = &report {
+        output::report::write_report(
+            dir,
+            &output::report::Report {
+                title: format!("{} — run", condition.title(&sc.name)),
+                notes: vec![format!(
+                    "model {:?}, contact {}, dt {} s, hold {} s, outcome {}",
+                    sc.torque_model,
+                    sc.contact,
+                    sc.integration.dt_s,
+                    sc.hold_s,
+                    summary.outcome.name()
+                )],
+                runs: vec![output::report::ReportRun {
+                    label: "simulated",
+                    scene: &sc,
+                    result: &result,
+                }],
+                measured_grf: measured.as_ref(),
+                summary_json: serde_json::to_value(&summary)?,
+                history: None,
+                extra_charts: Vec::new(),
+            },
+        )?;
+    }
+    if json {
+        println!("{}", serde_json::to_string_pretty(&summary)?);
+    } else {
+        let text = output::human_summary_of(&sc, &condition, &summary, &analysis::extras(&result));
+        if text_to_stderr {
+            eprint!("{text}");
+        } else {
+            print!("{text}");
+        }
+    }
+    require_jump(&format!("the run of {}", sc.name), &summary)
 }
 
 fn main() -> ExitCode {

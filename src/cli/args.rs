@@ -115,7 +115,8 @@ pub(crate) struct SearchArgs {
     /// Print one JSON object instead of the human summary.
     #[arg(long)]
     pub(crate) json: bool,
-    /// Also write the JSON result to this file.
+    /// Also write the JSON result to this file (`-`: standard output, the human report then
+    /// on standard error).
     #[arg(long, value_name = "FILE")]
     pub(crate) out: Option<PathBuf>,
     /// Write the scene with the best timings found, runnable with `squatjump run`.
@@ -383,10 +384,13 @@ pub(crate) enum Command {
         #[arg(long)]
         json: bool,
         /// Write the per-step record to this CSV file (and FILE.json beside it: the scene's
-        /// settings, activation clock included, and the summary).
+        /// settings, activation clock included, and the summary). `-`: standard output (no
+        /// FILE.json; the human summary goes to standard error). A FIFO or device is written
+        /// in place (no FILE.json), a symbolic link's target replaced atomically.
         #[arg(long, value_name = "FILE")]
         csv: Option<PathBuf>,
         /// Write the per-step record as an OpenSim storage file (.sto; angles in rad).
+        /// `-`: standard output.
         #[arg(long, value_name = "FILE")]
         sto: Option<PathBuf>,
         /// Write a report directory: plots (SVG, PNG), report.html (summary table, plots,
@@ -394,4 +398,26 @@ pub(crate) enum Command {
         #[arg(long, value_name = "DIR")]
         report: Option<PathBuf>,
     },
+}
+
+/// Whether an optional file flag is `-`, standard output.
+pub(crate) fn dash(path: &Option<PathBuf>) -> bool {
+    path.as_deref().is_some_and(output::is_stdout)
+}
+
+/// Refuses two documents on standard output: of `writers` (whether each is on, and its flag),
+/// at most one may be. Returns whether a file flag (`-`) took standard output, so that the
+/// human report goes to standard error instead.
+pub(crate) fn one_on_stdout(files: &[(bool, &str)], json: bool) -> anyhow::Result<bool> {
+    let on: Vec<&str> = files
+        .iter()
+        .chain(&[(json, "--json")])
+        .filter_map(|&(on, flag)| on.then_some(flag))
+        .collect();
+    anyhow::ensure!(
+        on.len() < 2,
+        "{} would all write to standard output: give a file to all but one",
+        on.join(" and ")
+    );
+    Ok(files.iter().any(|&(on, _)| on))
 }

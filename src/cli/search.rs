@@ -1,5 +1,7 @@
 //! `match`, `optimize` and `profile`: running a search and reporting its result.
 
+use std::fmt::Write as _;
+
 use crate::*;
 
 /// The result of `match` / `optimize --json`.
@@ -166,6 +168,13 @@ pub(crate) fn run_search(
     a: &SearchArgs,
     initial_activation: bool,
 ) -> anyhow::Result<()> {
+    let text_to_stderr = one_on_stdout(
+        &[
+            (dash(&a.out), "--out -"),
+            (dash(&a.write_scene), "--write-scene -"),
+        ],
+        a.json,
+    )?;
     let vars = search::variables(sc, &goal, initial_activation);
     let mut options = a.options(match goal {
         Goal::Optimize => 0.2,
@@ -239,10 +248,10 @@ pub(crate) fn run_search(
     };
     let json = serde_json::to_string_pretty(&report)?;
     if let Some(path) = &a.out {
-        output::write_atomic(path, json.as_bytes())?;
+        output::write_output(path, json.as_bytes())?;
     }
     if let Some(path) = &a.write_scene {
-        output::write_atomic(path, squatjump::scene::to_ron(&best_scene)?.as_bytes())?;
+        output::write_output(path, squatjump::scene::to_ron(&best_scene)?.as_bytes())?;
     }
     if let Some(dir) = &a.report {
         let measured = squatjump::scene::load_measured_grf(&best_scene)?;
@@ -286,6 +295,7 @@ pub(crate) fn run_search(
     if a.json {
         println!("{json}");
     } else {
+        let mut text = String::new();
         let kind = match goal {
             Goal::Match(_) => "matching (score in deg-equivalents, docs/model.md §10)",
             Goal::Optimize => {
@@ -293,7 +303,8 @@ pub(crate) fn run_search(
             }
             Goal::Lift(_) => "lift (distance from standing, docs/model.md §13)",
         };
-        println!(
+        writeln!(
+            text,
             "{} — {kind} by {}, seed {}{}",
             sc.name,
             report.method,
@@ -303,25 +314,32 @@ pub(crate) fn run_search(
             } else {
                 ""
             }
-        );
-        println!(
+        )?;
+        writeln!(
+            text,
             "  {} evaluations ({} rollouts) in {:.2} s, {:.0} evaluations/s, {threads} thread(s)",
             report.evaluations, report.rollouts, report.wall_s, report.evaluations_per_s
-        );
-        println!("  best score {:.4}", report.best_score);
+        )?;
+        writeln!(text, "  best score {:.4}", report.best_score)?;
         for (v, x) in vars.iter().zip(&result.best_x) {
             match v.part {
-                p if p.is_level() => println!("  {:<16} {:>8.3}", v.name, x),
-                _ => println!("  {:<16} {:>8.1} ms", v.name, x * 1e3),
+                p if p.is_level() => writeln!(text, "  {:<16} {:>8.3}", v.name, x)?,
+                _ => writeln!(text, "  {:<16} {:>8.1} ms", v.name, x * 1e3)?,
             }
         }
         if let Some(p) = &report.profile {
-            print!("{}", output::intervals_text(p, &vars));
+            text.push_str(&output::intervals_text(p, &vars));
         }
-        print!(
-            "{}",
-            output::human_summary(&best_scene, &report.best_run, &analysis::extras(&best))
-        );
+        text.push_str(&output::human_summary(
+            &best_scene,
+            &report.best_run,
+            &analysis::extras(&best),
+        ));
+        if text_to_stderr {
+            eprint!("{text}");
+        } else {
+            print!("{text}");
+        }
     }
     if !result.interrupted {
         require_jump(

@@ -1,5 +1,6 @@
 //! Outputs: the per-step CSV record, the JSON summary and the human summary beside the
-//! athlete's measured values. Files are written atomically (temporary file, then rename).
+//! athlete's measured values. Regular files are written atomically (temporary file, then
+//! rename), special files in place, `-` to standard output.
 //! The submodules draw the plots, write the HTML report and the OpenSim storage file.
 
 pub mod charts;
@@ -48,18 +49,93 @@ pub const CSV_COLUMNS: [&str; 26] = [
     "cop_x",
 ];
 
-/// Writes `bytes` to `path` atomically: a temporary file beside it, flushed, then renamed
-/// over the target, so that a reader never sees a half-written file.
+/// The path that names standard output where a command writes one file (`--csv -`).
+pub const STDOUT: &str = "-";
+
+/// Whether `path` is `-`, standard output.
+pub fn is_stdout(path: &Path) -> bool {
+    path.as_os_str() == STDOUT
+}
+
+/// Writes a command's output file: `-` is standard output, any other path goes to
+/// [`write_atomic`].
+pub fn write_output(path: &Path, bytes: &[u8]) -> Result<()> {
+    if !is_stdout(path) {
+        return write_atomic(path, bytes);
+    }
+    let mut out = std::io::stdout().lock();
+    out.write_all(bytes)
+        .and_then(|()| out.flush())
+        .map_err(|source| Error::Io {
+            path: path.to_path_buf(),
+            source,
+        })
+}
+
+/// The path a chain of symbolic links ends at (`path` itself if it is none); the end may
+/// not exist yet.
+fn resolve_links(path: &Path) -> std::io::Result<std::path::PathBuf> {
+    let mut p = path.to_path_buf();
+    for _ in 0..40 {
+        match std::fs::symlink_metadata(&p) {
+            Ok(m) if m.file_type().is_symlink() => {
+                let to = std::fs::read_link(&p)?;
+                p = match p.parent() {
+                    Some(dir) if to.is_relative() => dir.join(to),
+                    _ => to,
+                };
+            }
+            _ => return Ok(p),
+        }
+    }
+    Err(std::io::Error::other("too many levels of symbolic links"))
+}
+
+/// Whether writing `path` makes or replaces a regular file (a new path, a regular file, or
+/// a symbolic link to either): false for a FIFO, a device or a socket, which
+/// [`write_atomic`] writes in place, and for `-`.
+pub fn is_regular_or_new(path: &Path) -> bool {
+    if is_stdout(path) {
+        return false;
+    }
+    match resolve_links(path).and_then(std::fs::metadata) {
+        Ok(m) => m.is_file(),
+        Err(_) => true,
+    }
+}
+
+/// Writes `bytes` to `path`. A new path or a regular file is written atomically: a
+/// temporary file beside it, flushed, then renamed over the target, so that a reader never
+/// sees a half-written file. A symbolic link is followed: its target is written, the link
+/// stays. Anything else (a FIFO, a character device) is opened and written in place, never
+/// replaced; a directory is refused.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     let io = |source| Error::Io {
         path: path.to_path_buf(),
         source,
     };
-    let dir = match path.parent() {
+    let target = resolve_links(path).map_err(io)?;
+    match std::fs::metadata(&target) {
+        Ok(m) if m.is_dir() => {
+            return Err(Error::Output(format!(
+                "{}: is a directory, not a file",
+                path.display()
+            )))
+        }
+        Ok(m) if !m.is_file() => {
+            let mut f = std::fs::OpenOptions::new()
+                .write(true)
+                .open(&target)
+                .map_err(io)?;
+            return f.write_all(bytes).and_then(|()| f.flush()).map_err(io);
+        }
+        _ => {}
+    }
+    let dir = match target.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
     };
-    let name = path
+    let name = target
         .file_name()
         .ok_or_else(|| Error::Output(format!("{}: not a file name", path.display())))?;
     let tmp = dir.join(format!(
@@ -71,7 +147,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
         let mut f = std::fs::File::create(&tmp)?;
         f.write_all(bytes)?;
         f.sync_all()?;
-        std::fs::rename(&tmp, path)
+        std::fs::rename(&tmp, &target)
     })();
     if result.is_err() {
         let _ = std::fs::remove_file(&tmp);
@@ -209,11 +285,85 @@ pub fn model_label(scene: &Scene) -> String {
     label
 }
 
+/// A run's condition against its scene as shipped: what the command line overrode, and
+/// whether the athlete's measured values (the scene's targets, measured at the scene's
+/// barbell load as shipped) belong to the load that ran.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Condition {
+    /// The overrides in words, in order ("load 25 kg", "dt 0.0005 s"); empty: as shipped.
+    pub overridden: Vec<String>,
+    /// The condition the targets were measured at (the scene's name and its load as
+    /// shipped, kg) when the run's load is another; `None`: the targets are the run's.
+    pub measured_at: Option<(String, f64)>,
+}
+
+/// A scene's barbell load, kg (0 without a barbell).
+fn load_kg(scene: &Scene) -> f64 {
+    scene.barbell.map_or(0.0, |b| b.mass_kg)
+}
+
+impl Condition {
+    /// The condition of `scene`, which is `shipped` (the scene file without overrides) with
+    /// `overrides` applied.
+    pub fn new(shipped: &Scene, overrides: &[crate::scene::Override], scene: &Scene) -> Self {
+        use crate::scene::Override as O;
+        let overridden = overrides
+            .iter()
+            .map(|o| match o {
+                O::Subject(p) => format!("subject {}", p.display()),
+                O::Dt(dt) => format!("dt {dt} s"),
+                O::Model(m) => format!("model {m:?}"),
+                O::Load(kg) => format!("load {kg} kg"),
+                O::Contact(c) => format!("contact {c}"),
+                O::Set(e) => format!("set {e}"),
+            })
+            .collect();
+        let measured = load_kg(shipped);
+        let measured_at = (measured != load_kg(scene)).then(|| (shipped.name.clone(), measured));
+        Condition {
+            overridden,
+            measured_at,
+        }
+    }
+
+    /// The run's name for headers: the scene's name, with what was overridden, e.g.
+    /// "SJbw (overridden: load 25 kg)".
+    pub fn title(&self, name: &str) -> String {
+        if self.overridden.is_empty() {
+            name.to_string()
+        } else {
+            format!("{name} (overridden: {})", self.overridden.join(", "))
+        }
+    }
+
+    /// The heading of the measured values: "measured", or "measured (SJbw, 0 kg)" when they
+    /// are from another load than the run's.
+    pub fn measured_label(&self) -> String {
+        match &self.measured_at {
+            None => "measured".into(),
+            Some((name, kg)) => format!("measured ({name}, {kg} kg)"),
+        }
+    }
+}
+
 /// The human summary of a run, with the athlete's measured values beside the simulated ones.
 pub fn human_summary(scene: &Scene, s: &RunSummary, x: &RunExtras) -> String {
+    human_summary_of(scene, &Condition::default(), s, x)
+}
+
+/// [`human_summary`] of a run in `condition`: the header names what was overridden, and the
+/// measured column says when its values are from another load.
+pub fn human_summary_of(
+    scene: &Scene,
+    condition: &Condition,
+    s: &RunSummary,
+    x: &RunExtras,
+) -> String {
+    let measured = condition.measured_label();
+    let w = measured.chars().count().max(10);
     let mut out = format!(
-        "{} — model {}, contact {}, dt {} s, activation clock {}, hold {} s\n  outcome: {}{}\n  {:<34} {:>10} {:>10}\n",
-        scene.name,
+        "{} — model {}, contact {}, dt {} s, activation clock {}, hold {} s\n  outcome: {}{}\n  {:<34} {:>10} {:>w$}\n",
+        condition.title(&scene.name),
         model_label(scene),
         scene.contact,
         scene.integration.dt_s,
@@ -233,11 +383,11 @@ pub fn human_summary(scene: &Scene, s: &RunSummary, x: &RunExtras) -> String {
         },
         "",
         "simulated",
-        "measured"
+        measured
     );
     for (label, sim, measured, prec, unit) in summary_rows(scene, s, x) {
         out.push_str(&format!(
-            "  {label:<34} {:>10} {:>10}  {unit}\n",
+            "  {label:<34} {:>10} {:>w$}  {unit}\n",
             opt(sim, prec),
             opt(measured, prec)
         ));
@@ -397,10 +547,16 @@ pub struct ContactRun {
 
 /// The contact comparison as a table, one row per setting and the athlete's values last.
 pub fn compare_table(scene: &Scene, runs: &[ContactRun]) -> String {
+    compare_table_of(scene, &Condition::default(), runs)
+}
+
+/// [`compare_table`] in `condition`: the header names what was overridden, and the
+/// athlete's row says when its values are from another load ("measured (0 kg)").
+pub fn compare_table_of(scene: &Scene, condition: &Condition, runs: &[ContactRun]) -> String {
     let t = &scene.targets;
     let mut out = format!(
         "{} — model {:?}, dt {} s, activation clock {}, hold {} s\n",
-        scene.name,
+        condition.title(&scene.name),
         scene.torque_model,
         scene.integration.dt_s,
         scene.activation.clock.name(),
@@ -477,8 +633,12 @@ pub fn compare_table(scene: &Scene, runs: &[ContactRun]) -> String {
             s.grf_rmse_n,
         ));
     }
+    let measured = match &condition.measured_at {
+        None => "measured".to_string(),
+        Some((_, kg)) => format!("measured ({kg} kg)"),
+    };
     out.push_str(&row(
-        "measured",
+        &measured,
         "",
         t.jump_height_m,
         t.peak_grf_n,
@@ -490,8 +650,27 @@ pub fn compare_table(scene: &Scene, runs: &[ContactRun]) -> String {
     out
 }
 
-/// The human report of `squatjump bench`.
+/// The human report of `squatjump bench`. Rollouts stepped together in one world are timed
+/// by group, so the spread is the groups' and a rollout's time is the group's mean.
 pub fn bench_text(scene: &Scene, r: &crate::bench::BenchReport, until: &str, seed: u64) -> String {
+    let timing = match (r.median_group_ms, r.group_ms_p10_p90) {
+        (Some(median), Some([p10, p90])) => format!(
+            "\x20 {:<20} {median:>10.2} ms median, {p10:.2}–{p90:.2} ms (10–90 %, {g} groups)\n\
+             \x20 one rollout          {:>10.2} ms on average (its group's time / {k}), {:.0} steps on average\n",
+            format!("one group of {}", r.rollouts_per_group),
+            r.mean_rollout_ms,
+            r.mean_steps,
+            k = r.rollouts_per_group,
+            g = r.groups,
+        ),
+        _ => format!(
+            "\x20 one rollout          {:>10.2} ms median, {:.2}–{:.2} ms (10–90 %), {:.0} steps on average\n",
+            r.median_rollout_ms,
+            r.rollout_ms_p10_p90[0],
+            r.rollout_ms_p10_p90[1],
+            r.mean_steps,
+        ),
+    };
     format!(
         "{} — {} rollouts to {until} on {} thread(s), timings drawn with seed {seed}\n\
          \x20 dt {} s, {} substeps, toe extra iterations {} / {} (push-off / flight)\n\
@@ -500,7 +679,7 @@ pub fn bench_text(scene: &Scene, r: &crate::bench::BenchReport, until: &str, see
          \x20 steps per second     {:>10.0}\n\
          \x20 µs per step          {:>10.2}  (one thread)\n\
          \x20 simulated s / wall s {:>10.2}\n\
-         \x20 one rollout          {:>10.2} ms median, {:.2}–{:.2} ms (10–90 %), {:.0} steps on average\n\
+         {timing}\
          \x20 speed-up over 2 s per rollout (original package): {:.0}x\n",
         scene.name,
         r.rollouts,
@@ -514,10 +693,6 @@ pub fn bench_text(scene: &Scene, r: &crate::bench::BenchReport, until: &str, see
         r.steps_per_s,
         r.us_per_step,
         r.sim_s_per_wall_s,
-        r.median_rollout_ms,
-        r.rollout_ms_p10_p90[0],
-        r.rollout_ms_p10_p90[1],
-        r.mean_steps,
         r.speedup_vs_original,
     )
 }
