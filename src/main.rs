@@ -167,7 +167,10 @@ fn run() -> anyhow::Result<()> {
                 output::report::write_report(
                     dir,
                     &output::report::Report {
-                        title: format!("{} — contact settings compared", base.name),
+                        title: format!(
+                            "{} — contact settings compared",
+                            condition.title(&base.name)
+                        ),
                         notes: vec![format!(
                             "model {:?}, dt {} s, settings: {}",
                             base.torque_model,
@@ -188,6 +191,10 @@ fn run() -> anyhow::Result<()> {
                         summary_json: serde_json::to_value(&runs)?,
                         history: None,
                         extra_charts: Vec::new(),
+                        measured_heading: condition
+                            .measured_at
+                            .is_some()
+                            .then(|| condition.measured_label()),
                     },
                 )?;
             }
@@ -501,6 +508,10 @@ fn run_command(
                 summary_json: serde_json::to_value(&summary)?,
                 history: None,
                 extra_charts: Vec::new(),
+                measured_heading: condition
+                    .measured_at
+                    .is_some()
+                    .then(|| condition.measured_label()),
             },
         )?;
     }

@@ -141,6 +141,21 @@ fn overridden_runs_say_so_and_mark_measurements_of_another_load() {
     let o = squatjump(&["run", &sj_bw()]);
     assert!(stdout(&o).starts_with("SJbw — model"), "{}", stdout(&o));
 
+    // The report: its title and the summary table's measured column.
+    let dir = scratch("honest_labels").join("report");
+    let o = squatjump(&[
+        "run",
+        &sj_bw(),
+        "--load",
+        "25",
+        "--report",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let html = std::fs::read_to_string(dir.join("report.html")).unwrap();
+    assert!(html.contains("SJbw (overridden: load 25 kg) — run"));
+    assert!(html.contains("<th>measured (SJbw, 0 kg)</th>"));
+
     // The contact comparison too: its header, and the athlete's row.
     let o = squatjump(&["compare", &sj_bw(), "--load", "25"]);
     assert!(o.status.success(), "{}", stderr(&o));

@@ -46,6 +46,7 @@ pub(crate) fn loads_report(
             summary_json: serde_json::to_value(report)?,
             history: None,
             extra_charts: vec![chart],
+            measured_heading: None,
         },
     )?;
     Ok(())
@@ -90,6 +91,7 @@ pub(crate) fn one_rep_max_report(
             summary_json: serde_json::to_value(report)?,
             history: None,
             extra_charts: Vec::new(),
+            measured_heading: None,
         },
     )?;
     Ok(())

@@ -289,6 +289,7 @@ pub(crate) fn run_search(
                     score: score.to_string(),
                 }),
                 extra_charts: Vec::new(),
+                measured_heading: None,
             },
         )?;
     }

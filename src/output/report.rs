@@ -51,6 +51,9 @@ pub struct Report<'a> {
     pub history: Option<Convergence<'a>>,
     /// More charts, drawn after the others (e.g. a load-height regression).
     pub extra_charts: Vec<Chart>,
+    /// Heading of the summary table's measured column (`None`: "measured"; see
+    /// [`crate::output::Condition::measured_label`] for values from another load).
+    pub measured_heading: Option<String>,
 }
 
 /// A search's progress.
@@ -267,7 +270,10 @@ fn summary_table(report: &Report) -> String {
     for r in &report.runs {
         h.push_str(&format!("<th>{}</th>", escape(r.label)));
     }
-    h.push_str("<th>measured</th><th class=\"unit\">unit</th></tr></thead><tbody>\n");
+    h.push_str(&format!(
+        "<th>{}</th><th class=\"unit\">unit</th></tr></thead><tbody>\n",
+        escape(report.measured_heading.as_deref().unwrap_or("measured"))
+    ));
     h.push_str(&format!(
         "<tr data-key=\"outcome\"><td>outcome</td>{}<td></td><td class=\"unit\"></td></tr>\n",
         report
