@@ -131,9 +131,9 @@ fn halving_the_time_step_changes_jump_height_by_under_1_mm() {
 /// criterion: measured (dt 0.4 ms, 4 substeps) the largest change is 1.33 mm (SJbw), 1.71 mm
 /// (Model A), 1.22 mm (SJ+25kg), 0.69 mm (SJ+50kg); 13 of the 64 sets move by 0.5 mm or more.
 /// The velocity converges at first order, but the instant the GRF's tail crosses the 10 N
-/// threshold moves by up to 1.6 ms with dt (README "Throughput"). The bound is 1.5 times the
-/// largest measured change, so that a loss of accuracy fails; `cargo run --release --example
-/// convergence` prints every set.
+/// threshold moves by up to 1.6 ms with dt (docs/performance.md, "What was tried"). The bound
+/// is 1.5 times the largest measured change, so that a loss of accuracy fails; `cargo run
+/// --release --example diag_convergence` prints every set.
 #[test]
 fn halving_the_time_step_on_16_drawn_timing_sets_stays_within_its_measured_bound() {
     let options = squatjump::RolloutOptions {

@@ -2,7 +2,7 @@
 //! a regression"): constraint gaps and toe bend, vertical and horizontal impulse-momentum
 //! residuals, the jump height at 4 and 8 substeps, the static hold, and free flight.
 //!
-//! `cargo run --release --example tolerances`
+//! `cargo run --release --example diag_tolerances`
 
 use squatjump::analysis::{net_vertical_impulse, summarize};
 use squatjump::engine::DVec2;

@@ -7,10 +7,10 @@
 //! links 1 to 5 from the ball (N, contact impulse over the step / dt). Then the toe-off time,
 //! the COM vertical velocity and the jump height at each dt.
 //!
-//! `cargo run --release --example toe_off_tail [-- SCENE [--timing-set K] [--window S] [--set FIELD=VALUE ...]]`
+//! `cargo run --release --example diag_toe_off_tail [-- SCENE [--timing-set K] [--window S] [--set FIELD=VALUE ...]]`
 //! (`SCENE` a path or a shipped scene's name, default `sj_bw`; `--timing-set 0` the scene's own
 //! timings, `K` ≥ 1 the K-th set `bench::draw_timings(scene, 16, 1)` draws, as
-//! `examples/convergence.rs` numbers them; default window 0.004 s)
+//! `examples/diag_convergence.rs` numbers them; default window 0.004 s)
 
 use std::path::{Path, PathBuf};
 
@@ -64,7 +64,7 @@ fn main() {
             "--set" => overrides.push(Override::Set(value())),
             other if !other.starts_with('-') => scene_arg = other.to_string(),
             other => {
-                eprintln!("toe_off_tail: unknown argument {other}\nusage: toe_off_tail [SCENE] [--timing-set K] [--window S] [--set FIELD=VALUE]...");
+                eprintln!("diag_toe_off_tail: unknown argument {other}\nusage: diag_toe_off_tail [SCENE] [--timing-set K] [--window S] [--set FIELD=VALUE]...");
                 std::process::exit(2);
             }
         }

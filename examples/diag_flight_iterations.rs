@@ -3,7 +3,7 @@
 //! extra solver iterations of the toe links after toe-off. Prints the wall time of the 17
 //! rollouts, the diverged count and each set's flight-time height (g t² / 8), mm.
 //!
-//! `cargo run --release --example flight_iterations [-- SCENE]` (a path or a shipped scene's
+//! `cargo run --release --example diag_flight_iterations [-- SCENE]` (a path or a shipped scene's
 //! name, default `sj_bw`)
 
 use std::path::{Path, PathBuf};

@@ -3,7 +3,7 @@
 //! at the scene's dt and at dt / 2, and the largest change. The full version of the check
 //! `tests/physics.rs` runs on 16 sets of SJbw.
 //!
-//! `cargo run --release --example convergence [-- --sets N --seed S --interpolate --set FIELD=VALUE ...]`
+//! `cargo run --release --example diag_convergence [-- --sets N --seed S --interpolate --set FIELD=VALUE ...]`
 //! (`--interpolate`: toe-off at the threshold crossing inside the step, GRF and COM velocity
 //! linear across it, instead of at the end of the step)
 
@@ -50,7 +50,7 @@ fn main() {
             "--set" => overrides.push(Override::Set(value())),
             "--interpolate" => interpolate = true,
             other => {
-                eprintln!("convergence: unknown argument {other}\nusage: convergence [--sets N] [--seed S] [--interpolate] [--set FIELD=VALUE]...");
+                eprintln!("diag_convergence: unknown argument {other}\nusage: diag_convergence [--sets N] [--seed S] [--interpolate] [--set FIELD=VALUE]...");
                 std::process::exit(2);
             }
         }

@@ -1,8 +1,8 @@
 //! Accuracy and speed of the engine build in use, on the shipped scenes: the figures behind
 //! the README's choice of f64 over f32 and impulse over multibody joints.
 //!
-//! `cargo run --release --example accuracy [-- --set integration.joints=Multibody]`
-//! `cargo run --release --no-default-features --features f32 --example accuracy`
+//! `cargo run --release --example diag_accuracy [-- --set integration.joints=Multibody]`
+//! `cargo run --release --no-default-features --features f32 --example diag_accuracy`
 
 use std::path::Path;
 use std::time::Instant;
@@ -17,7 +17,7 @@ fn main() {
     let overrides = match parse_overrides(&args) {
         Ok(o) => o,
         Err(e) => {
-            eprintln!("accuracy: {e}\nusage: accuracy [--set FIELD=VALUE]...");
+            eprintln!("diag_accuracy: {e}\nusage: diag_accuracy [--set FIELD=VALUE]...");
             std::process::exit(2);
         }
     };
@@ -31,7 +31,7 @@ fn main() {
         let scene = match load_scene(&dir.join(format!("{name}.ron")), &overrides) {
             Ok(s) => s,
             Err(e) => {
-                eprintln!("accuracy: {e}");
+                eprintln!("diag_accuracy: {e}");
                 std::process::exit(1);
             }
         };
