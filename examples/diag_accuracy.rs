@@ -1,5 +1,5 @@
 //! Accuracy and speed of the engine build in use, on the shipped scenes: the figures behind
-//! the README's choice of f64 over f32 and impulse over multibody joints.
+//! docs/rapier.md's choice of f64 over f32 and impulse over multibody joints.
 //!
 //! `cargo run --release --example diag_accuracy [-- --set integration.joints=Multibody]`
 //! `cargo run --release --no-default-features --features f32 --example diag_accuracy`

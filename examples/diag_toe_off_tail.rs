@@ -1,5 +1,5 @@
 //! The last milliseconds before toe-off, part by part: why the jump height of a drawn timing
-//! set moves by more than 1 mm when dt is halved (README, "Throughput", "What was tried").
+//! set moves by more than 1 mm when dt is halved (docs/performance.md, "What was tried").
 //!
 //! For one scene and one timing set it runs the push-off at the scene's dt, dt / 2 and dt / 4
 //! and prints, for each step of the last `--window` seconds before toe-off: the vertical and

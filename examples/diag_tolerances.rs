@@ -1,4 +1,4 @@
-//! The measured values behind the physics tests' tolerances (README, "Tests that would catch
+//! The measured values behind the physics tests' tolerances (docs/testing.md, "Tests that would catch
 //! a regression"): constraint gaps and toe bend, vertical and horizontal impulse-momentum
 //! residuals, the jump height at 4 and 8 substeps, the static hold, and free flight.
 //!

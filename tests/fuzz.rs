@@ -3,7 +3,7 @@
 //! loads, strengths and contact settings drawn at random within and just outside the
 //! documented ranges.
 //!
-//! Short runs are part of `cargo test`; the long runs (README "Robustness checks"):
+//! Short runs are part of `cargo test`; the long runs (docs/testing.md, "Robustness checks"):
 //! `PROPTEST_CASES=34000 cargo test --test fuzz -- --nocapture` (about 100,000
 //! inputs over the three properties) and
 //! `EXTREME_ROLLOUTS=10000 cargo test --test fuzz -- --ignored --nocapture`.

@@ -33,7 +33,7 @@ fn options(budget: usize, threads: usize) -> SearchOptions {
 }
 
 /// The optimiser's tolerance at a budget of 200 CMA-ES evaluations per load: on SJbw without
-/// load it reaches 0.2530 m where 3000 evaluations reach 0.2555 m (README), 2.5 mm short;
+/// load it reaches 0.2530 m where 3000 evaluations reach 0.2555 m (docs/results.md), 2.5 mm short;
 /// twice that is allowed between neighbouring loads.
 const OPTIMISER_TOLERANCE_M: f64 = 0.005;
 
@@ -152,7 +152,7 @@ fn bar_above_ankle(sc: &Scene, hip: f64, knee: f64, ankle: f64) -> f64 {
 fn the_one_rep_max_grows_with_strength_and_its_lift_stands_without_flight() {
     let budget = 150;
     let o = lift_options(budget);
-    // At a time step of 0.5 ms, where this search effort was measured (README: the 1RM found
+    // At a time step of 0.5 ms, where this search effort was measured (docs/results.md: the 1RM found
     // with 150 evaluations per load moves by several kg with the time step, and at 0.4 ms it
     // does not separate the two strengths).
     let base = scene(

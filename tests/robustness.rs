@@ -159,7 +159,7 @@ fn tmp_leftovers(dir: &Path) -> Vec<String> {
         .collect()
 }
 
-/// The rule (README "Errors and exit codes"): an output named on the command line is
+/// The rule (docs/guide.md, "Errors, validation and outputs"): an output named on the command line is
 /// replaced whole, by a rename, when the command succeeds; a command that fails on its input
 /// writes nothing and leaves existing files as they were.
 #[test]

@@ -168,7 +168,7 @@ pub(crate) struct SearchArgs {
     #[arg(long, default_value_t = 0.01)]
     pub(crate) sa_t_min: f64,
     /// CMA-ES: population size. The toe-off score is rugged (toe-off falls on whole steps),
-    /// and a population of 24 beats the textbook 4 + 3 ln n = 8 on it (README).
+    /// and a population of 24 beats the textbook 4 + 3 ln n = 8 on it (docs/results.md).
     #[arg(long, default_value_t = 24)]
     pub(crate) population: usize,
     /// CMA-ES: initial step size, as a fraction of each range.
@@ -370,7 +370,7 @@ pub(crate) enum Command {
     FitTorque(Box<cli_fit::FitArgs>),
     /// Build a subject file from body mass and segment lengths (docs/model.md §15).
     Subject(Box<cli_fit::SubjectArgs>),
-    /// Run a sweep file's points (README "Sweeps"): all of them in parallel, or one shard
+    /// Run a sweep file's points (docs/guide.md, "Sweeps"): all of them in parallel, or one shard
     /// (`--shard K/N`, `--shard slurm`); or print its sbatch script (`--slurm-script`).
     Sweep(Box<crate::cli::sweep::SweepArgs>),
     /// Merge a sweep's results directory into DIR/table.csv and DIR/table.json.

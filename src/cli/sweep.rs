@@ -12,7 +12,7 @@ use crate::progress;
 /// `squatjump sweep`.
 #[derive(clap::Args)]
 pub(crate) struct SweepArgs {
-    /// The sweep file (RON; see README "Sweeps").
+    /// The sweep file (RON; see docs/guide.md, "Sweeps").
     sweep: PathBuf,
     /// Results directory: the manifest, one result file per point and, after a whole run,
     /// table.csv and table.json.
