@@ -102,7 +102,12 @@ fn documents(root: &Path) -> Vec<String> {
     let mut docs = vec!["README.md".to_string(), "ARCHITECTURE.md".to_string()];
     let mut in_docs: Vec<String> = std::fs::read_dir(root.join("docs"))
         .expect("docs/")
-        .map(|e| e.expect("docs/ entry").file_name().to_string_lossy().into_owned())
+        .map(|e| {
+            e.expect("docs/ entry")
+                .file_name()
+                .to_string_lossy()
+                .into_owned()
+        })
         .filter(|name| name.ends_with(".md"))
         .map(|name| format!("docs/{name}"))
         .collect();
@@ -320,7 +325,10 @@ fn the_link_check_finds_planted_broken_links() {
     let good = "[a](docs/model.md#s8.7) [b](docs/guide.md#running-a-scene-run) \
                 [c](docs/model.md#twice-1) [d](#here) [e](https://rapier.rs/x#y)\n\
                 `[not](a link)`\n## Here\n";
-    assert_eq!(broken_links("README.md", good, &exists, &read), Vec::<String>::new());
+    assert_eq!(
+        broken_links("README.md", good, &exists, &read),
+        Vec::<String>::new()
+    );
     let from_docs = "[up](../README.md) [next](guide.md#guide)";
     let exists_too = |p: &Path| exists(p) || p == Path::new("README.md");
     assert!(broken_links("docs/results.md", from_docs, &exists_too, &read).is_empty());
@@ -361,7 +369,10 @@ fn the_architecture_layout_names_every_source_file_and_only_those() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let text = std::fs::read_to_string(root.join("ARCHITECTURE.md")).expect("ARCHITECTURE.md");
     let files = files_under(root, "src");
-    assert!(files.iter().any(|f| f == "src/lib.rs"), "src/ listed: {files:?}");
+    assert!(
+        files.iter().any(|f| f == "src/lib.rs"),
+        "src/ listed: {files:?}"
+    );
     let missing: Vec<&String> = files
         .iter()
         .filter(|f| !text.contains(&format!("`{f}`")))
@@ -370,7 +381,11 @@ fn the_architecture_layout_names_every_source_file_and_only_those() {
         missing.is_empty(),
         "ARCHITECTURE.md's layout does not name {} file(s) of src/ (add a line each):\n{}",
         missing.len(),
-        missing.iter().map(|f| f.as_str()).collect::<Vec<_>>().join("\n")
+        missing
+            .iter()
+            .map(|f| f.as_str())
+            .collect::<Vec<_>>()
+            .join("\n")
     );
     // And every `src/…` file it names exists (a file that moved or went away is stale text).
     let named: Vec<&str> = text
