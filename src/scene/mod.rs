@@ -21,6 +21,7 @@ mod tendons;
 mod validate;
 
 pub mod check;
+pub mod ranges;
 
 pub use format::*;
 pub use overrides::*;

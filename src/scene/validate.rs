@@ -108,7 +108,8 @@ pub fn validate_subject(s: &Subject) -> std::result::Result<(), Invalid> {
     }
     finite_positive("generators.eccentric_slope_ratio", g.eccentric_slope_ratio)?;
     finite_positive("generators.legs", g.legs)?;
-    check::generators(s)
+    check::generators(s)?;
+    ranges::subject(s)
 }
 
 /// The one validation of a finished scene, subject included (field paths from the scene,
@@ -119,6 +120,9 @@ pub fn validate_subject(s: &Subject) -> std::result::Result<(), Invalid> {
 pub fn validate_scene(s: &Scene) -> std::result::Result<(), Invalid> {
     validate_subject(&s.subject)
         .map_err(|(field, message)| (format!("subject.{field}"), message))?;
+    // The ranges first: a value far outside any body is the cause to name, before the
+    // checks across values that it also breaks (a plate sinking under a 1e6 kg trunk).
+    ranges::scene(s)?;
     validate(s)?;
     if let Some(t) = &s.tendons {
         validate_tendons(t)?;
