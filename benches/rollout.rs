@@ -10,7 +10,7 @@ use std::path::Path;
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use squatjump::rollout::Rollout;
-use squatjump::{load_scene, simulate, Model, RolloutOptions, StopAt};
+use squatjump::{load_scene, simulate, Model, Protocol, RolloutOptions, StopAt};
 
 const SCENES: [&str; 4] = ["sj_bw", "sj_bw_model_a", "sj_25kg", "sj_50kg"];
 
@@ -26,7 +26,7 @@ fn rollouts(c: &mut Criterion) {
         let m = model(name);
         for (label, stop) in [("toe-off", StopAt::ToeOff), ("end", StopAt::End)] {
             let options = RolloutOptions {
-                stop,
+                protocol: Protocol::SquatJump(stop),
                 ..RolloutOptions::default()
             };
             let steps = simulate(&m, options).steps as u64;
@@ -47,7 +47,7 @@ fn setup(c: &mut Criterion) {
     });
     let m = Model::build(&scene);
     c.bench_function("setup/clone_world", |b| {
-        b.iter(|| black_box(Rollout::new(&m, RolloutOptions::default()).steps))
+        b.iter(|| black_box(Rollout::new(&m, RolloutOptions::default()).steps()))
     });
 }
 
@@ -106,7 +106,7 @@ fn step(c: &mut Criterion) {
         b.iter_batched_ref(
             || {
                 let mut r = Rollout::new(&m, RolloutOptions::default());
-                while r.t < 0.15 {
+                while r.t() < 0.15 {
                     r.step();
                 }
                 r

@@ -10,7 +10,7 @@ use std::time::Instant;
 use squatjump::analysis::{net_vertical_impulse, summarize};
 use squatjump::engine::{DVec2, PRECISION};
 use squatjump::rollout::Rollout;
-use squatjump::{load_scene, simulate, Model, Override, RolloutOptions, StopAt};
+use squatjump::{load_scene, simulate, Model, Override, Protocol, RolloutOptions, StopAt};
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -37,7 +37,7 @@ fn main() {
         };
         let model = Model::build(&scene);
         let opts = RolloutOptions {
-            stop: StopAt::Landing,
+            protocol: Protocol::SquatJump(StopAt::Landing),
             ..RolloutOptions::default()
         };
         let r = simulate(&model, opts);

@@ -11,7 +11,7 @@ use std::path::Path;
 
 use squatjump::analysis::summarize;
 use squatjump::bench::draw_timings;
-use squatjump::{load_scene, simulate, Model, Override, RolloutOptions, Scene, StopAt};
+use squatjump::{load_scene, simulate, Model, Override, Protocol, RolloutOptions, Scene, StopAt};
 
 /// Jump height, m, and toe-off time, s: at the end of the toe-off step, or (`interpolate`) at
 /// the threshold crossing inside it, with the GRF and the COM velocity linear between the
@@ -20,7 +20,7 @@ fn height(scene: &Scene, interpolate: bool) -> (Option<f64>, Option<f64>) {
     let r = simulate(
         &Model::build(scene),
         RolloutOptions {
-            stop: StopAt::ToeOff,
+            protocol: Protocol::SquatJump(StopAt::ToeOff),
             ..RolloutOptions::default()
         },
     );

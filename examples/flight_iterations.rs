@@ -11,7 +11,7 @@ use std::time::Instant;
 
 use squatjump::analysis::extras;
 use squatjump::bench::draw_timings;
-use squatjump::{load_scene, simulate, Model, Override, RolloutOptions, StopAt};
+use squatjump::{load_scene, simulate, Model, Override, Protocol, RolloutOptions, StopAt};
 
 fn main() {
     let arg = std::env::args().nth(1).unwrap_or_else(|| "sj_bw".into());
@@ -34,7 +34,7 @@ fn main() {
             let mut s = scene.clone();
             s.activation.timing = *t;
             let options = RolloutOptions {
-                stop: StopAt::Landing,
+                protocol: Protocol::SquatJump(StopAt::Landing),
                 ..RolloutOptions::default()
             };
             let r = simulate(&Model::build(&s), options);

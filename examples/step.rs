@@ -6,7 +6,7 @@
 
 use std::path::PathBuf;
 
-use squatjump::rollout::{Rollout, RolloutOptions, StopAt};
+use squatjump::rollout::{Protocol, Rollout, RolloutOptions, StopAt};
 use squatjump::{load_scene, Model};
 
 fn main() -> Result<(), squatjump::Error> {
@@ -19,7 +19,7 @@ fn main() -> Result<(), squatjump::Error> {
     let mut rollout = Rollout::new(
         &model,
         RolloutOptions {
-            stop: StopAt::Landing,
+            protocol: Protocol::SquatJump(StopAt::Landing),
             ..RolloutOptions::default()
         },
     );
@@ -44,7 +44,7 @@ fn main() -> Result<(), squatjump::Error> {
             break;
         };
         let toe_off_now = !toe_off_seen && rollout.toe_off().is_some();
-        if rollout.steps % every == 0 || toe_off_now || !running {
+        if rollout.steps() % every == 0 || toe_off_now || !running {
             let [hip, knee, ankle] = s.angle.map(f64::to_degrees);
             println!(
                 "{:>7.3} {:>7.1} {:>7.1} {:>7.1} {:>8.0} {:>8.3}",
@@ -65,6 +65,6 @@ fn main() -> Result<(), squatjump::Error> {
         }
     }
     let outcome = rollout.outcome().map_or("running", |o| o.name());
-    println!("outcome: {outcome} after {} steps", rollout.steps);
+    println!("outcome: {outcome} after {} steps", rollout.steps());
     Ok(())
 }

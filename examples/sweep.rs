@@ -8,7 +8,7 @@ use std::path::Path;
 
 use rayon::prelude::*;
 use squatjump::scene::Barbell;
-use squatjump::{analysis, load_scene, simulate, Model, RolloutOptions, StopAt};
+use squatjump::{analysis, load_scene, simulate, Model, Protocol, RolloutOptions, StopAt};
 
 fn main() -> Result<(), squatjump::Error> {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/sj_50kg.ron");
@@ -16,7 +16,7 @@ fn main() -> Result<(), squatjump::Error> {
     let distance = base.barbell.map_or(0.60, |b| b.distance_from_hip_m);
     let loads: Vec<f64> = (0..=10).map(|i| 5.0 * i as f64).collect();
     let options = RolloutOptions {
-        stop: StopAt::ToeOff, // all the jump height needs
+        protocol: Protocol::SquatJump(StopAt::ToeOff), // all the jump height needs
         ..RolloutOptions::default()
     };
     // One scene per load: the same condition with another barbell (None at 0 kg).

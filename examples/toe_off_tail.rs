@@ -17,7 +17,7 @@ use std::path::{Path, PathBuf};
 use squatjump::analysis::summarize;
 use squatjump::bench::draw_timings;
 use squatjump::rollout::Rollout;
-use squatjump::{load_scene, Model, Override, RolloutOptions, StopAt};
+use squatjump::{load_scene, Model, Override, Protocol, RolloutOptions, StopAt};
 
 /// One step's vertical contact force on each model part (foot polygon, toe links), N.
 fn part_forces(r: &Rollout<'_>, model: &Model) -> Vec<f64> {
@@ -89,7 +89,7 @@ fn main() {
         s.integration.dt_s *= factor;
         let model = Model::build(&s);
         let options = RolloutOptions {
-            stop: StopAt::ToeOff,
+            protocol: Protocol::SquatJump(StopAt::ToeOff),
             ..RolloutOptions::default()
         };
         // The push-off once to find toe-off, then again printing its last `window` s.
@@ -105,17 +105,17 @@ fn main() {
         );
         let mut r = Rollout::new(&model, options);
         while r.step() {
-            if r.t < t_to - window - 1e-12 {
+            if r.t() < t_to - window - 1e-12 {
                 continue;
             }
-            let row = r.record.last().expect("a step records a row");
+            let row = r.record().last().expect("a step records a row");
             let parts: Vec<String> = part_forces(&r, &model)
                 .iter()
                 .map(|f| format!("{f:6.1}"))
                 .collect();
             println!(
                 "  {:.5} {:7.1} {:7.1} | {}",
-                r.t,
+                r.t(),
                 row.grf_y,
                 row.grf_x,
                 parts.join(" ")

@@ -7,7 +7,7 @@
 use squatjump::analysis::{net_vertical_impulse, summarize};
 use squatjump::engine::DVec2;
 use squatjump::rollout::Rollout;
-use squatjump::{load_scene, simulate, Model, Override, RolloutOptions, StopAt};
+use squatjump::{load_scene, simulate, Model, Override, Protocol, RolloutOptions, StopAt};
 use std::path::Path;
 fn main() {
     // Shipped scenes, runs to landing as in tests/physics.rs.
@@ -25,7 +25,7 @@ fn main() {
         simulate(
             &Model::build(sc),
             RolloutOptions {
-                stop: StopAt::Landing,
+                protocol: Protocol::SquatJump(StopAt::Landing),
                 ..Default::default()
             },
         )

@@ -11,7 +11,9 @@ use serde::Serialize;
 
 use crate::error::{Error, Result};
 use crate::model::Model;
-use crate::rollout::{simulate, BatchError, BatchSnapshot, HoldSnapshot, RolloutOptions, StopAt};
+use crate::rollout::{
+    simulate, BatchError, BatchSnapshot, HoldSnapshot, Protocol, RolloutOptions, StopAt,
+};
 use crate::scene::{Joints, Ramp, Scene};
 
 /// The original package's wall time for one rollout, s.
@@ -119,7 +121,7 @@ pub fn run_batch_with(
         .build()
         .map_err(|e| Error::Output(format!("thread pool of {threads}: {e}")))?;
     let options = RolloutOptions {
-        stop,
+        protocol: Protocol::SquatJump(stop),
         ..RolloutOptions::default()
     };
     let skipped = match (&together, &snapshot) {

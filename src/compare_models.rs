@@ -8,7 +8,7 @@ use serde::Serialize;
 use crate::analysis::{extras, summarize, JointValues, RunSummary};
 use crate::error::Result;
 use crate::model::Model;
-use crate::rollout::{simulate, RolloutOptions, StopAt};
+use crate::rollout::{simulate, Protocol, RolloutOptions, StopAt};
 use crate::scene::{Joints, Scene, Tendon, TorqueModel, DEFAULT_FALL};
 use crate::search::{self, Goal, SearchOptions};
 
@@ -95,7 +95,7 @@ pub fn compare_models(
             let best = simulate(
                 &Model::build(&best_scene),
                 RolloutOptions {
-                    stop: StopAt::Landing,
+                    protocol: Protocol::SquatJump(StopAt::Landing),
                     ..RolloutOptions::default()
                 },
             );

@@ -26,7 +26,7 @@
 //! let model = Model::build(&scene); // the rapier world at the start posture
 //!
 //! let options = RolloutOptions {
-//!     stop: StopAt::Landing, // through the flight to landing, as `squatjump run`
+//!     protocol: Protocol::SquatJump(StopAt::Landing), // through the flight to landing, as `squatjump run`
 //!     ..RolloutOptions::default()
 //! };
 //! let mut rollout = Rollout::new(&model, options);
@@ -85,5 +85,7 @@ pub mod sweep;
 
 pub use error::{Error, Result};
 pub use model::Model;
-pub use rollout::{simulate, Drive, Outcome, Rollout, RolloutOptions, RolloutResult, StopAt};
+pub use rollout::{
+    simulate, Drive, Outcome, Protocol, Rollout, RolloutOptions, RolloutResult, StopAt,
+};
 pub use scene::{load_scene, Override, Scene};

@@ -9,7 +9,7 @@ use rayon::prelude::*;
 use squatjump::predict::{self, loads, one_rep_max};
 use squatjump::scene::TorqueModel;
 use squatjump::search::{self, Goal, Method, ScoreTerm, SearchOptions};
-use squatjump::{analysis, bench, output, Model, Override, RolloutOptions, StopAt};
+use squatjump::{analysis, bench, output, Model, Override, Protocol, RolloutOptions, StopAt};
 
 mod cli;
 
@@ -45,7 +45,7 @@ fn progress(len: u64, what: &str) -> indicatif::ProgressBar {
 /// Rollouts that continue through the flight to landing (for the flight time).
 fn landing() -> RolloutOptions {
     RolloutOptions {
-        stop: StopAt::Landing,
+        protocol: Protocol::SquatJump(StopAt::Landing),
         ..RolloutOptions::default()
     }
 }

@@ -6,8 +6,8 @@ mod common;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use squatjump::rollout::{Rollout, StepPhase};
-use squatjump::{Model, RolloutOptions, StopAt};
+use squatjump::rollout::{ControlInput, Rollout, StepPhase};
+use squatjump::{Model, Protocol, RolloutOptions, StopAt};
 
 struct Counting;
 
@@ -40,31 +40,37 @@ fn our_per_step_code_allocates_nothing() {
     // Each scene with and without the body poses a report draws (their buffer is allocated
     // before the first step), and a lift (which also tracks the distance from standing every
     // step).
-    let lift = StopAt::Standing(squatjump::rollout::Standing {
+    let lift = Protocol::Lift(squatjump::rollout::Standing {
         angle_tol_rad: 0.087,
         height_tol_m: 0.02,
     });
-    // The last two: with tendons and a falling activation (docs/model.md §18).
-    for (i, (name, poses, stop)) in common::SHIPPED
+    let jump = Protocol::SquatJump(StopAt::Landing);
+    // The last three: with tendons and a falling activation (docs/model.md §18), and the
+    // last a jump driven by a user's controller (the generators' torques scaled by 0.9).
+    let shipped = common::SHIPPED.len();
+    for (i, (name, poses, protocol)) in common::SHIPPED
         .into_iter()
-        .flat_map(|n| [(n, false, StopAt::Landing), (n, true, StopAt::Landing)])
+        .flat_map(|n| [(n, false, jump), (n, true, jump)])
         .chain([("sj_50kg.ron", false, lift)])
         .chain([
-            ("sj_bw.ron", false, StopAt::Landing),
+            ("sj_bw.ron", false, jump),
             ("sj_50kg.ron", false, lift),
+            ("sj_bw.ron", true, jump),
         ])
         .enumerate()
     {
         let mut sc = common::scene(name, &[]);
-        if i > 2 * common::SHIPPED.len() {
+        if i > 2 * shipped {
             sc.tendons = Some(squatjump::scene::DEFAULT_TENDONS);
             sc.activation.fall = Some(squatjump::scene::DEFAULT_FALL);
         }
+        let controlled = i == 2 * shipped + 3;
+        let mut controller = |c: &ControlInput| c.drive_torques.map(|t| 0.9 * t);
         let model = Model::build(&sc);
         let mut r = Rollout::new(
             &model,
             RolloutOptions {
-                stop,
+                protocol,
                 ..RolloutOptions::default()
             },
         );
@@ -76,13 +82,18 @@ fn our_per_step_code_allocates_nothing() {
         loop {
             let mut marks = [0usize; 5];
             let start = count();
-            let more = r.step_probed(|phase| match phase {
+            let probe = |phase| match phase {
                 StepPhase::ApplyTorques => marks[0] = count(),
                 StepPhase::PhysicsStart => marks[1] = count(),
                 StepPhase::PhysicsEnd => marks[2] = count(),
                 StepPhase::ReleaseStart => marks[3] = count(),
                 StepPhase::ReleaseEnd => marks[4] = count(),
-            });
+            };
+            let more = if controlled {
+                r.step_with_probed(&mut controller, probe)
+            } else {
+                r.step_probed(probe)
+            };
             let end = count();
             if marks[0] == 0 {
                 break; // the rollout had already ended: no step was taken
@@ -99,10 +110,10 @@ fn our_per_step_code_allocates_nothing() {
                 break;
             }
         }
-        let expected_poses = if poses { r.record.len() } else { 0 };
-        assert_eq!(r.poses.len(), expected_poses, "{name}: one pose per row");
+        let expected_poses = if poses { r.record().len() } else { 0 };
+        assert_eq!(r.poses().len(), expected_poses, "{name}: one pose per row");
         println!(
-            "{name} (poses {poses}, {stop:?}): {steps} steps; squatjump's own code {ours} allocations; rapier: {:.2} per \
+            "{name} (poses {poses}, {protocol:?}, controller {controlled}): {steps} steps; squatjump's own code {ours} allocations; rapier: {:.2} per \
              step in its pipeline step, {:.2} per step recording the bodies we put torques on, \
              {toe_off_event} at toe-off",
             rapier as f64 / steps as f64,

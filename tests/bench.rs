@@ -3,7 +3,7 @@
 mod common;
 
 use squatjump::bench::{draw_timings, report, run_batch};
-use squatjump::StopAt;
+use squatjump::{Protocol, StopAt};
 
 #[test]
 fn batches_are_reproducible_across_thread_counts_and_inside_the_bounds() {
@@ -103,7 +103,7 @@ fn rollouts_from_the_hold_snapshot_are_bit_identical_to_rollouts_from_the_start(
     use squatjump::rollout::{HoldSnapshot, SnapshotError};
     use squatjump::{Model, RolloutOptions};
     let options = RolloutOptions {
-        stop: StopAt::Landing,
+        protocol: Protocol::SquatJump(StopAt::Landing),
         ..RolloutOptions::default()
     };
     for name in common::SHIPPED {
@@ -192,7 +192,7 @@ fn rollouts_in_one_world_are_bit_identical_to_single_rollouts() {
         let refs: Vec<&Model> = models.iter().collect();
         for stop in [StopAt::ToeOff, StopAt::Landing] {
             let options = RolloutOptions {
-                stop,
+                protocol: Protocol::SquatJump(stop),
                 ..RolloutOptions::default()
             };
             let together = batch.run(&refs, options).unwrap();

@@ -443,12 +443,12 @@ fn stepping_from_code_gives_the_toe_off_and_jump_height_of_run() {
     let h = toe_off.com_v[1].powi(2) / (2.0 * scene.gravity_m_s2);
     assert_eq!(v["toe_off_time_s"].as_f64(), Some(toe_off.t));
     assert_eq!(v["jump_height_m"].as_f64(), Some(h));
-    assert_eq!(v["steps"].as_u64(), Some(rollout.steps as u64));
+    assert_eq!(v["steps"].as_u64(), Some(rollout.steps() as u64));
     // Independently: toe-off is the first row after the hold under the 10 N threshold.
     let first = rollout
-        .record
+        .record()
         .iter()
-        .zip(&rollout.record[1..])
+        .zip(&rollout.record()[1..])
         .find(|(before, s)| before.t >= scene.hold_s - 1e-12 && s.grf_y < 10.0)
         .map(|(_, s)| s.t);
     assert_eq!(first, Some(toe_off.t));

@@ -7,7 +7,7 @@ use common::{run, scene, sets, SHIPPED};
 use squatjump::analysis::{grf_rmse, net_vertical_impulse, summarize};
 use squatjump::engine::float;
 use squatjump::rollout::Rollout;
-use squatjump::{Model, Outcome, Override, RolloutOptions, StopAt};
+use squatjump::{Model, Outcome, Override, Protocol, RolloutOptions, StopAt};
 
 /// Largest impulse the toe's grazing after toe-off may press on the plate in the flight, as
 /// a fraction of the take-off momentum M v: 3 times the largest measured (5.8e-3, SJbw on
@@ -43,13 +43,13 @@ fn standing_still_the_plate_reads_body_weight_on_every_setting() {
             let mut r = Rollout::new(
                 &model,
                 RolloutOptions {
-                    stop: StopAt::End,
+                    protocol: Protocol::SquatJump(StopAt::End),
                     ..RolloutOptions::default()
                 },
             );
             while r.step() {}
             let w = model.total_mass_kg * sc.gravity_m_s2;
-            for s in r.record.iter().filter(|s| s.t >= 0.2) {
+            for s in r.record().iter().filter(|s| s.t >= 0.2) {
                 assert!(
                     (s.grf_y - w).abs() <= 0.005 * w,
                     "{name} {contact}: GRF {} vs weight {w} at t = {}",

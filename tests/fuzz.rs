@@ -20,7 +20,7 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
 use squatjump::scene::{parse_scene, parse_subject, validate_scene};
-use squatjump::{analysis, Error, Model, Outcome, Override, RolloutOptions, StopAt};
+use squatjump::{analysis, Error, Model, Outcome, Override, Protocol, RolloutOptions, StopAt};
 
 use common::scene_path;
 
@@ -617,7 +617,7 @@ fn extreme_rollout(i: u64) -> Result<(Outcome, String), String> {
     let result = squatjump::simulate(
         &model,
         RolloutOptions {
-            stop: StopAt::Landing,
+            protocol: Protocol::SquatJump(StopAt::Landing),
             ..RolloutOptions::default()
         },
     );
@@ -711,7 +711,7 @@ fn a_diverged_run_says_when_where_and_what() {
     use squatjump::engine::vec2;
     let scene = common::scene("sj_bw.ron", &[]);
     let options = RolloutOptions {
-        stop: StopAt::Landing,
+        protocol: Protocol::SquatJump(StopAt::Landing),
         ..RolloutOptions::default()
     };
     // The thighs thrown at 10 km/s: the first step is over the 100 m/s limit.

@@ -137,7 +137,7 @@ fn halving_the_time_step_changes_jump_height_by_under_1_mm() {
 #[test]
 fn halving_the_time_step_on_16_drawn_timing_sets_stays_within_its_measured_bound() {
     let options = squatjump::RolloutOptions {
-        stop: squatjump::StopAt::ToeOff,
+        protocol: squatjump::rollout::Protocol::SquatJump(squatjump::StopAt::ToeOff),
         ..squatjump::RolloutOptions::default()
     };
     let h = |sc: &squatjump::Scene| {

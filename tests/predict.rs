@@ -13,7 +13,7 @@ use squatjump::predict::one_rep_max::{self, OneRepMaxOptions};
 use squatjump::rollout::{Rollout, Standing};
 use squatjump::scene::SearchBounds;
 use squatjump::search::{Method, SearchOptions};
-use squatjump::{Model, Outcome, RolloutOptions, Scene, StopAt};
+use squatjump::{Model, Outcome, Protocol, RolloutOptions, Scene, StopAt};
 
 const CMA: Method = Method::Cmaes {
     population: Some(24),
@@ -213,13 +213,13 @@ fn the_one_rep_max_grows_with_strength_and_its_lift_stands_without_flight() {
     let mut ro = Rollout::new(
         &model,
         RolloutOptions {
-            stop: StopAt::End,
+            protocol: Protocol::SquatJump(StopAt::End),
             ..RolloutOptions::default()
         },
     );
     let y0 = bar(&ro);
-    while ro.steps < lift.steps && ro.step() {}
-    assert_eq!(ro.record.last().unwrap(), last, "the replay is the lift");
+    while ro.steps() < lift.steps && ro.step() {}
+    assert_eq!(ro.record().last().unwrap(), last, "the replay is the lift");
     let p = loaded.start_posture;
     let rise_needed = (loaded.subject.shanks.length_m
         + loaded.subject.thighs.length_m

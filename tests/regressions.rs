@@ -7,7 +7,7 @@ mod common;
 use common::{annealing, run, scene, search_options, sets};
 use squatjump::analysis::summarize;
 use squatjump::search::{self, Goal, Method, ScoreTerm};
-use squatjump::{simulate, Model, RolloutOptions, StopAt};
+use squatjump::{simulate, Model, Protocol, RolloutOptions, StopAt};
 
 /// With a debounce (`toe_off_confirm_s` > 0), a GRF that dips below the threshold and comes
 /// back must leave the push-off untouched: the toe slot stays on, the push-off toe iterations
@@ -164,7 +164,7 @@ fn a_score_with_no_term_that_has_data_is_a_failure() {
     let r = simulate(
         &Model::build(&sc),
         RolloutOptions {
-            stop: StopAt::ToeOff,
+            protocol: Protocol::SquatJump(StopAt::ToeOff),
             ..RolloutOptions::default()
         },
     );
@@ -192,14 +192,14 @@ fn the_record_is_sized_to_the_rollout_and_steps_are_bounded() {
     let toe_off = squatjump::Rollout::new(
         &model,
         RolloutOptions {
-            stop: StopAt::ToeOff,
+            protocol: Protocol::SquatJump(StopAt::ToeOff),
             ..RolloutOptions::default()
         },
     );
     let need = ((sc.hold_s + squatjump::rollout::RECORD_PUSH_OFF_S) / sc.integration.dt_s).ceil()
         as usize
         + 1;
-    let cap = toe_off.record.capacity();
+    let cap = toe_off.record_rows_reserved();
     assert!(
         cap >= need && cap <= need + 8,
         "record capacity {cap} rows for a rollout to toe-off; it needs {need}"

@@ -6,7 +6,7 @@ mod common;
 use common::scene;
 use squatjump::analysis::summarize;
 use squatjump::search::{self, Goal, Method, ScoreTerm, SearchOptions, SearchResult};
-use squatjump::{Model, RolloutOptions, Scene, StopAt};
+use squatjump::{Model, Protocol, RolloutOptions, Scene, StopAt};
 
 const TERMS: [ScoreTerm; 5] = [
     ScoreTerm::HipAngle,
@@ -40,7 +40,7 @@ fn target_scene() -> (Scene, Vec<search::Variable>) {
     let r = squatjump::simulate(
         &Model::build(&truth),
         RolloutOptions {
-            stop: StopAt::ToeOff,
+            protocol: Protocol::SquatJump(StopAt::ToeOff),
             ..RolloutOptions::default()
         },
     );

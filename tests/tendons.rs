@@ -9,13 +9,13 @@ use squatjump::analysis::{net_vertical_impulse, summarize};
 use squatjump::rollout::{Rollout, RolloutResult};
 use squatjump::scene::{Joints, Tendon, DEFAULT_FALL, DEFAULT_TENDONS};
 use squatjump::search::{self, Goal, Part};
-use squatjump::{Model, Outcome, RolloutOptions, Scene, StopAt};
+use squatjump::{Model, Outcome, Protocol, RolloutOptions, Scene, StopAt};
 
 fn to_toe_off(sc: &Scene) -> RolloutResult {
     squatjump::simulate(
         &Model::build(sc),
         RolloutOptions {
-            stop: StopAt::ToeOff,
+            protocol: Protocol::SquatJump(StopAt::ToeOff),
             ..RolloutOptions::default()
         },
     )
@@ -80,14 +80,14 @@ fn stepped(sc: &Scene) -> (RolloutResult, Vec<squatjump::actuators::ActuatorStat
     let mut r = Rollout::new(
         &model,
         RolloutOptions {
-            stop: StopAt::ToeOff,
+            protocol: Protocol::SquatJump(StopAt::ToeOff),
             ..RolloutOptions::default()
         },
     );
     let mut states = Vec::new();
     loop {
         let more = r.step();
-        if r.record.len() > states.len() {
+        if r.record().len() > states.len() {
             states.push(*r.actuators());
         }
         if !more {
@@ -184,7 +184,7 @@ fn standing_still_with_tendons_keeps_the_posture() {
             let model = Model::build(&probe);
             let mut r = Rollout::new(&model, RolloutOptions::default());
             while r.step() {}
-            (r.record.last().unwrap().torque, *r.actuators())
+            (r.record().last().unwrap().torque, *r.actuators())
         };
         let mut sc = base.clone();
         let model0 = Model::build(&sc);
@@ -201,7 +201,7 @@ fn standing_still_with_tendons_keeps_the_posture() {
         let res = squatjump::simulate(
             &Model::build(&sc),
             RolloutOptions {
-                stop: StopAt::End,
+                protocol: Protocol::SquatJump(StopAt::End),
                 ..RolloutOptions::default()
             },
         );
@@ -425,7 +425,7 @@ fn the_hold_snapshot_carries_the_tendons() {
     other.activation.fall.as_mut().unwrap().timing.ankle.level = 0.2;
     let model = Model::build(&other);
     let options = RolloutOptions {
-        stop: StopAt::ToeOff,
+        protocol: Protocol::SquatJump(StopAt::ToeOff),
         ..RolloutOptions::default()
     };
     let from_snap = snap.rollout(&model, options).unwrap().run();

@@ -69,7 +69,7 @@ pub(crate) fn one_rep_max_report(
     let lift = squatjump::rollout::simulate_with_poses(
         &Model::build(&best_scene),
         RolloutOptions {
-            stop: StopAt::Standing(options.standing),
+            protocol: Protocol::Lift(options.standing),
             ..RolloutOptions::default()
         },
     );

@@ -13,7 +13,7 @@ use super::{check_load, load_options, named, with_load, Checkpoints};
 use crate::analysis::summarize;
 use crate::error::{Error, Result};
 use crate::model::Model;
-use crate::rollout::{simulate, Outcome, RolloutOptions, StopAt};
+use crate::rollout::{simulate, Outcome, Protocol, RolloutOptions, StopAt};
 use crate::scene::Scene;
 use crate::search::{self, Goal, SearchOptions, FAILURE_SCORE};
 
@@ -182,7 +182,7 @@ fn point(
     let run = simulate(
         &Model::build(&best),
         RolloutOptions {
-            stop: StopAt::ToeOff,
+            protocol: Protocol::SquatJump(StopAt::ToeOff),
             ..RolloutOptions::default()
         },
     );

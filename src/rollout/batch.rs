@@ -12,7 +12,8 @@
 use crate::engine::rapier::prelude::*;
 use crate::model::{Model, Placement, World};
 
-use super::options::{Drive, RolloutOptions, StopAt};
+use super::options::RolloutOptions;
+use super::protocol::Protocol;
 use super::record::RolloutResult;
 use super::snapshot::{HoldSnapshot, SnapshotError};
 use super::step::Applied;
@@ -67,15 +68,15 @@ fn step_members(
 ) -> bool {
     applied.clear();
     for m in members.iter_mut() {
-        if m.outcome.is_some() {
+        if m.events.outcome.is_some() {
             applied.push(None);
             continue;
         }
         std::mem::swap(world, &mut m.world);
-        applied.push(Some(m.apply_torques(&mut |_| {})));
+        applied.push(Some(m.apply_torques(None, &mut |_| {})));
         std::mem::swap(world, &mut m.world);
     }
-    let Some(first) = members.iter().find(|m| m.outcome.is_none()) else {
+    let Some(first) = members.iter().find(|m| m.events.outcome.is_none()) else {
         return false;
     };
     world.step(pipeline, first.model);
@@ -114,10 +115,7 @@ impl BatchSnapshot {
         }
         let (world, places) = World::with_copies(model, copies).ok_or(BatchError::NotCopyable)?;
         let mut world = Box::new(world);
-        let options = RolloutOptions {
-            stop: StopAt::End,
-            drive: Drive::Model,
-        };
+        let options = HoldSnapshot::hold_options();
         let mut members: Vec<Rollout<'_>> = Vec::with_capacity(copies);
         for place in &places {
             let empty = Box::new(World::empty());
@@ -129,10 +127,9 @@ impl BatchSnapshot {
         }
         let mut pipeline = PhysicsPipeline::new();
         let mut applied = Vec::with_capacity(copies);
-        let hold_s = model.scene.hold_s;
-        while members[0].t < hold_s - 1e-12 {
+        while members[0].in_hold(members[0].state.t) {
             step_members(&mut world, &mut pipeline, &mut members, &mut applied);
-            if let Some(ended) = members.iter().find_map(|m| m.outcome) {
+            if let Some(ended) = members.iter().find_map(|m| m.events.outcome) {
                 return Err(BatchError::Snapshot(SnapshotError::HoldEnded(ended)));
             }
         }
@@ -162,14 +159,14 @@ impl BatchSnapshot {
     /// snapshot's scene with any activation timings) from the end of the hold, in one world,
     /// and returns their results in order: the same as
     /// `HoldSnapshot::new(model)?.rollout(models[i], options)?.run()` for each, bit for bit.
-    /// Copies beyond `models.len()` are retired at once. `StopAt::Standing` is refused (as
+    /// Copies beyond `models.len()` are retired at once. [`Protocol::Lift`] is refused (as
     /// `Drive::Passive`): its standing height is measured from a single world.
     pub fn run(
         &self,
         models: &[&Model],
         options: RolloutOptions,
     ) -> Result<Vec<RolloutResult>, BatchError> {
-        if models.len() > self.copies() || matches!(options.stop, StopAt::Standing(_)) {
+        if models.len() > self.copies() || matches!(options.protocol, Protocol::Lift(_)) {
             return Err(BatchError::Snapshot(SnapshotError::OtherScene));
         }
         let mut world = Box::new(self.world.clone());

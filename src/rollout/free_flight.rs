@@ -4,7 +4,8 @@
 use crate::engine::{float, real, to_d, DVec2};
 use crate::model::Model;
 
-use super::options::{Drive, RolloutOptions, StopAt};
+use super::options::{Drive, RolloutOptions};
+use super::protocol::{Protocol, StopAt};
 use super::Rollout;
 
 impl<'m> Rollout<'m> {
@@ -37,7 +38,7 @@ impl<'m> Rollout<'m> {
         let mut r = Rollout::new(
             model,
             RolloutOptions {
-                stop: StopAt::End,
+                protocol: Protocol::SquatJump(StopAt::End),
                 drive: Drive::Passive,
             },
         );
@@ -58,14 +59,14 @@ impl<'m> Rollout<'m> {
     ) -> Option<(DVec2, f64)> {
         let mut r = Rollout::thrown(model, v, omega);
         let (l0, v0) = r.momentum_about_com();
-        let t0 = r.t;
+        let t0 = r.state.t;
         for _ in 0..steps {
             if !r.step() {
                 return None;
             }
         }
         let (l1, v1) = r.momentum_about_com();
-        Some(((v1 - v0) / (r.t - t0), (l1 - l0) / l0))
+        Some(((v1 - v0) / (r.state.t - t0), (l1 - l0) / l0))
     }
 
     /// Removes the ground and the toe slot (for free-flight experiments).
@@ -80,13 +81,13 @@ impl<'m> Rollout<'m> {
             true,
         );
         w.impulse_joints.remove(h.toe_slot, true);
-        self.slot_attached = false;
+        self.state.slot_attached = false;
     }
 
     /// Sets the same linear velocity and angular velocity on every body, as if the whole
     /// model were thrown as one rigid body (angular velocity about the system COM).
     pub fn throw(&mut self, v: DVec2, omega: f64) {
-        let com = DVec2::new(self.kin.com[0], self.kin.com[1]);
+        let com = DVec2::new(self.state.kin.com[0], self.state.kin.com[1]);
         for &h in &self.place.handles.segments {
             let rb = &mut self.world.bodies[h];
             let r = to_d(rb.center_of_mass()) - com;
@@ -94,6 +95,6 @@ impl<'m> Rollout<'m> {
             rb.set_linvel(crate::engine::from_d(u), true);
             rb.set_angvel(real(omega), true);
         }
-        self.kin = self.kinematics();
+        self.state.kin = self.kinematics();
     }
 }

@@ -107,7 +107,7 @@ impl Rollout<'_> {
         }
         let dt = float(self.model.params.dt);
         let mut fx = impulse.x / dt;
-        if self.slot_attached {
+        if self.state.slot_attached {
             if let Some(j) = w.impulse_joints.get(self.place.handles.toe_slot) {
                 // Joint impulses hold the last solver substep of the toe link, which gets
                 // the extra toe iterations: divide by that substep. The slot's locked axis is
@@ -122,7 +122,7 @@ impl Rollout<'_> {
     }
 
     pub(super) fn track_constraints(&mut self) {
-        let c = &mut self.constraint;
+        let c = &mut self.state.constraint;
         let b = &self.world.bodies;
         let gaps = Joints::from_fn(|j| anchor_gap(b, self.place.main_joint_anchors.get(j)));
         c.main_joint_gap_m.hip = c.main_joint_gap_m.hip.max(gaps.hip);
@@ -152,7 +152,7 @@ impl Rollout<'_> {
         ];
         let bodies = named.into_iter().chain(h.toe.iter().map(|&t| (t, "toe")));
         let at = |body, quantity, value| Divergence {
-            t_s: self.t,
+            t_s: self.state.t,
             body,
             quantity,
             value,

@@ -1,6 +1,11 @@
-//! One rollout: steps a clone of a model's world with a fixed time step, applies the hold
-//! and generator torques, measures the force plate, records every step and detects the
-//! events (toe-off, landing) and failures (no take-off, fall, divergence) of docs/model.md §8.
+//! One rollout: steps a clone of a model's world with a fixed time step, applies the drive's
+//! (or a controller's) torques, measures the force plate, records every step and asks its
+//! protocol for the events (toe-off, landing, standing) and failures (no take-off, fall,
+//! divergence) of docs/model.md §8.
+//!
+//! A rollout's parts: its [`State`] (what changes from step to step, and what a hold snapshot
+//! or a batch clones), its protocol's [`Detectors`], its [`Record`], and its scratch (the
+//! physics pipeline).
 //!
 //! The per-step path ([`Rollout::step`]) allocates nothing: the record is preallocated and
 //! everything else lives on the stack. The record is sized to what the rollout can need
@@ -8,9 +13,12 @@
 //! fills it (amortised doubling).
 
 mod batch;
+mod control;
+mod detect;
 mod free_flight;
 mod measure;
 mod options;
+mod protocol;
 mod record;
 mod snapshot;
 mod step;
@@ -25,7 +33,9 @@ use crate::model::{Model, Placement, World};
 use crate::scene::Scene;
 
 pub use batch::{BatchError, BatchSnapshot};
-pub use options::{Drive, RolloutOptions, Standing, StepPhase, StopAt};
+pub use control::{ControlInput, Controller};
+pub use options::{Drive, RolloutOptions, StepPhase};
+pub use protocol::{Phase, Protocol, Standing, StopAt};
 pub use record::{
     record_capacity, ConstraintErrors, Divergence, Outcome, Pose, RolloutResult, Sample,
     MAX_TOE_LINKS, RECORD_FLIGHT_S, RECORD_PUSH_OFF_S,
@@ -50,7 +60,94 @@ struct Kinematics {
     max_speed: f64,
 }
 
-/// The state of one rollout (what changes while it runs), over an immutable [`Model`].
+impl Kinematics {
+    const ZERO: Kinematics = Kinematics {
+        angle: [0.0; 3],
+        omega: [0.0; 3],
+        com: [0.0; 2],
+        com_v: [0.0; 2],
+        hip_vy: 0.0,
+        barbell_vy: None,
+        upper_sin: 1.0,
+        finite: true,
+        max_speed: 0.0,
+    };
+}
+
+/// What a rollout carries from one step to the next: the clock, the kinematics, the
+/// generators' state, the start measurements, the toe slot and the largest errors seen. A
+/// [`HoldSnapshot`] (and each copy of a [`BatchSnapshot`]) clones it at the end of the hold.
+#[derive(Clone)]
+struct State {
+    /// Steps taken.
+    steps: usize,
+    /// Current time, s.
+    t: f64,
+    kin: Kinematics,
+    /// COM height at the start, m.
+    start_com_y: f64,
+    /// Height of the bar point at the start, m ([`Rollout::bar_point_y`]).
+    start_bar_y: f64,
+    /// Whether the toe is still held by its slot (until toe-off).
+    slot_attached: bool,
+    /// The anatomical range the flight limit torques keep (fixed at toe-off), rad.
+    flight_range: [[f64; 2]; 3],
+    /// Anatomical limits broken during the push-off, as bits.
+    limit_flags: u8,
+    constraint: ConstraintErrors,
+    /// The generators' changing state (tendons, docs/model.md §18).
+    actuators: crate::actuators::ActuatorState,
+}
+
+impl State {
+    fn new() -> State {
+        State {
+            steps: 0,
+            t: 0.0,
+            kin: Kinematics::ZERO,
+            start_com_y: 0.0,
+            start_bar_y: 0.0,
+            slot_attached: true,
+            flight_range: [[0.0, 2.0 * PI], [0.0, 2.0 * PI], [-PI, PI]],
+            limit_flags: 0,
+            constraint: ConstraintErrors::default(),
+            actuators: Default::default(),
+        }
+    }
+}
+
+/// The state of the protocol's event detectors. Nothing in it is set during the hold (every
+/// event waits for its end), so a rollout continued from a hold snapshot starts it afresh
+/// ([`Protocol::start`]).
+#[derive(Debug, Clone, Copy, Default)]
+struct Detectors {
+    toe_off: Option<usize>,
+    toe_off_candidate: Option<usize>,
+    landing: Option<usize>,
+    outcome: Option<Outcome>,
+    divergence: Option<Divergence>,
+    /// Limits broken inside the current toe-off candidate's confirmation window.
+    pending_limit_flags: u8,
+    /// Height of the bar point in upright standing, in the world, m ([`Protocol::Lift`]).
+    standing_bar_y: f64,
+    closest_to_standing: Option<(usize, f64)>,
+}
+
+/// What a rollout records: one sample per step, and the body poses when asked for.
+#[derive(Clone, Default)]
+struct Record {
+    samples: Vec<Sample>,
+    /// Body poses, one per sample, when [`Rollout::record_poses`] asked for them (empty
+    /// otherwise).
+    poses: Vec<Pose>,
+}
+
+/// What a rollout only reuses: rapier's pipeline (its buffers kept from step to step).
+struct Scratch {
+    pipeline: PhysicsPipeline,
+}
+
+/// One rollout (what changes while it runs), over an immutable [`Model`].
 pub struct Rollout<'m> {
     model: &'m Model,
     /// Where the model's parts are in `world`: the model's own placement, or its copy's in a
@@ -58,35 +155,13 @@ pub struct Rollout<'m> {
     place: &'m Placement,
     /// The world being stepped (a clone of the model's).
     pub world: Box<World>,
-    pipeline: PhysicsPipeline,
     options: RolloutOptions,
-    /// Steps taken.
-    pub steps: usize,
-    /// Current time, s.
-    pub t: f64,
-    /// The record, one row per step.
-    pub record: Vec<Sample>,
-    /// Body poses, one per row of the record, when [`Rollout::record_poses`] asked for them
-    /// (empty otherwise).
-    pub poses: Vec<Pose>,
-    kin: Kinematics,
-    start_com_y: f64,
-    toe_off: Option<usize>,
-    toe_off_candidate: Option<usize>,
-    landing: Option<usize>,
-    outcome: Option<Outcome>,
-    divergence: Option<Divergence>,
-    limit_flags: u8,
-    /// Limits broken inside the current toe-off candidate's confirmation window.
-    pending_limit_flags: u8,
-    constraint: ConstraintErrors,
-    slot_attached: bool,
-    flight_range: [[f64; 2]; 3],
-    /// Height of the bar point in upright standing, in the world, m (`StopAt::Standing`).
-    standing_bar_y: f64,
-    closest_to_standing: Option<(usize, f64)>,
-    /// The generators' changing state (tendons, docs/model.md §18).
-    actuators: crate::actuators::ActuatorState,
+    /// Length of the protocol's hold, s.
+    hold_s: f64,
+    state: State,
+    events: Detectors,
+    record: Record,
+    scratch: Scratch,
 }
 
 /// Rollouts started in this process.
@@ -125,49 +200,34 @@ impl<'m> Rollout<'m> {
             model,
             place,
             world,
-            pipeline: PhysicsPipeline::new(),
             options,
-            steps: 0,
-            t: 0.0,
-            record: Vec::with_capacity(record_capacity(model, options.stop)),
-            poses: Vec::new(),
-            kin: Kinematics {
-                angle: [0.0; 3],
-                omega: [0.0; 3],
-                com: [0.0; 2],
-                com_v: [0.0; 2],
-                hip_vy: 0.0,
-                barbell_vy: None,
-                upper_sin: 1.0,
-                finite: true,
-                max_speed: 0.0,
+            hold_s: options.protocol.hold_s(&model.scene),
+            state: State::new(),
+            events: Detectors::default(),
+            record: Record {
+                samples: Vec::with_capacity(record_capacity(model, options.protocol)),
+                poses: Vec::new(),
             },
-            start_com_y: 0.0,
-            toe_off: None,
-            toe_off_candidate: None,
-            landing: None,
-            outcome: None,
-            divergence: None,
-            limit_flags: 0,
-            pending_limit_flags: 0,
-            constraint: ConstraintErrors::default(),
-            slot_attached: true,
-            flight_range: [[0.0, 2.0 * PI], [0.0, 2.0 * PI], [-PI, PI]],
-            standing_bar_y: 0.0,
-            closest_to_standing: None,
-            actuators: Default::default(),
+            scratch: Scratch {
+                pipeline: PhysicsPipeline::new(),
+            },
         }
     }
 
-    /// Measures the start: the kinematics, the generators' state, the start COM height and
-    /// (`StopAt::Standing`) the standing bar height.
+    /// Measures the start: the kinematics, the generators' state, the start COM and bar
+    /// point heights, and the protocol's detectors.
     fn start_here(&mut self) {
-        self.kin = self.kinematics();
-        self.actuators = self.model.generators.start_state(&self.kin.angle);
-        self.start_com_y = self.kin.com[1];
-        if let StopAt::Standing(_) = self.options.stop {
-            self.standing_bar_y = self.bar_point_y() + standing_rise(&self.model.scene);
-        }
+        self.state.kin = self.kinematics();
+        let angle = &self.state.kin.angle;
+        self.state.actuators = self.model.generators.start_state(angle);
+        self.state.start_com_y = self.state.kin.com[1];
+        self.state.start_bar_y = self.bar_point_y();
+        self.events = self.options.protocol.start(self);
+    }
+
+    /// Whether time `t` (s) lies inside the protocol's hold.
+    fn in_hold(&self, t: f64) -> bool {
+        t < self.hold_s - 1e-12
     }
 
     /// Height of the bar point: the barbell's centre, or the hip joint without a barbell, m.
@@ -182,36 +242,75 @@ impl<'m> Rollout<'m> {
     /// Also record the body poses at every step (for drawing the model), into a buffer
     /// allocated here for the whole rollout, so that the steps still allocate nothing.
     pub fn record_poses(mut self) -> Self {
-        self.poses = Vec::with_capacity(self.model.max_steps + 1);
+        self.record.poses = Vec::with_capacity(self.model.max_steps + 1);
         self
+    }
+
+    /// Steps taken.
+    pub fn steps(&self) -> usize {
+        self.state.steps
+    }
+
+    /// Current time, s.
+    pub fn t(&self) -> f64 {
+        self.state.t
+    }
+
+    /// The record so far, one row per step.
+    pub fn record(&self) -> &[Sample] {
+        &self.record.samples
+    }
+
+    /// Rows the record holds before it must grow ([`record_capacity`] at the start).
+    pub fn record_rows_reserved(&self) -> usize {
+        self.record.samples.capacity()
+    }
+
+    /// The body poses so far, one per row of the record, when [`Rollout::record_poses`]
+    /// asked for them (empty otherwise).
+    pub fn poses(&self) -> &[Pose] {
+        &self.record.poses
+    }
+
+    /// The protocol's phase at the current time.
+    pub fn phase(&self) -> Phase {
+        self.options.protocol.phase(self)
     }
 
     /// The torque generators' state after the last step: each tendon's contractile angle,
     /// velocity, stretch and torque (docs/model.md §18).
     pub fn actuators(&self) -> &crate::actuators::ActuatorState {
-        &self.actuators
+        &self.state.actuators
     }
 
+    /// The last row of the record: the state at the end of the last step, and the joint
     /// torques, activations and ground reaction that acted during it (`None` before the
     /// first step).
     pub fn latest(&self) -> Option<&Sample> {
-        self.record.last()
+        self.record.samples.last()
     }
 
     /// The toe-off row (docs/model.md §8.3), once toe-off is detected and confirmed: its
     /// time, s, and its COM velocity, m/s, give the jump height v² / (2 g).
     pub fn toe_off(&self) -> Option<&Sample> {
-        self.toe_off.map(|i| &self.record[i])
+        self.events.toe_off.map(|i| &self.record.samples[i])
     }
 
     /// How the rollout ended, or `None` while it still runs.
     pub fn outcome(&self) -> Option<Outcome> {
-        self.outcome
+        self.events.outcome
     }
 
     /// Steps until the rollout ends and returns its result.
     pub fn run(mut self) -> RolloutResult {
         while self.step() {}
+        self.finish()
+    }
+
+    /// Steps with `controller`'s torques ([`Rollout::step_with`]) until the rollout ends and
+    /// returns its result.
+    pub fn run_with(mut self, controller: &mut dyn Controller) -> RolloutResult {
+        while self.step_with(controller) {}
         self.finish()
     }
 
@@ -224,31 +323,32 @@ impl<'m> Rollout<'m> {
             (ANKLE_BELOW, "ankle < -40 deg"),
             (ANKLE_ABOVE, "ankle > 40 deg"),
         ] {
-            if self.limit_flags & bit != 0 {
+            if self.state.limit_flags & bit != 0 {
                 limit_violations.push(text.to_string());
             }
         }
         let scene = &self.model.scene;
+        let e = self.events;
         RolloutResult {
-            divergence: self.divergence,
-            outcome: self.outcome.unwrap_or(if self.toe_off.is_some() {
+            divergence: e.divergence,
+            outcome: e.outcome.unwrap_or(if e.toe_off.is_some() {
                 Outcome::Jumped
             } else {
                 Outcome::NoTakeoff
             }),
-            record: self.record,
-            poses: self.poses,
-            toe_off: self.toe_off,
-            landing: self.landing,
+            record: self.record.samples,
+            poses: self.record.poses,
+            toe_off: e.toe_off,
+            landing: e.landing,
             limit_violations,
-            constraint: self.constraint,
-            steps: self.steps,
+            constraint: self.state.constraint,
+            steps: self.state.steps,
             dt: scene.integration.dt_s,
-            hold_s: scene.hold_s,
+            hold_s: self.hold_s,
             activation_clock: scene.activation.clock,
             total_mass_kg: self.model.total_mass_kg,
             gravity_m_s2: scene.gravity_m_s2,
-            closest_to_standing: self.closest_to_standing,
+            closest_to_standing: e.closest_to_standing,
         }
     }
 }

@@ -1,53 +1,15 @@
-//! What a rollout is asked to do: when it stops, which torques drive it, and the boundaries
-//! inside one step that a probe can observe.
+//! What a rollout is asked to do: which protocol it runs, which torques drive it, and the
+//! boundaries inside one step that a probe can observe.
 
-use std::f64::consts::PI;
-
+use super::protocol::{Protocol, StopAt};
 #[cfg(doc)]
-use super::{Outcome, Rollout};
-
-/// When a rollout stops.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum StopAt {
-    /// At toe-off (all a jump-height or toe-off-kinematics score needs).
-    ToeOff,
-    /// At landing after the flight, or the end time.
-    Landing,
-    /// At the scene's end time, whatever happens.
-    End,
-    /// A lift (docs/model.md §13): at standing ([`Outcome::Stood`]), at the first vertical GRF
-    /// below the toe-off threshold after the hold (a flight phase: [`Outcome::Jumped`], with
-    /// `toe_off` at that row), or at the end time ([`Outcome::NoTakeoff`]).
-    Standing(Standing),
-}
-
-/// What counts as standing at the end of a lift: hip and knee within `angle_tol_rad` of
-/// pi (upright), and the bar point (the barbell's centre, or the hip without a barbell) no
-/// lower than its height in upright standing (hip = knee = pi, ankle 0, sole flat) minus
-/// `height_tol_m`.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct Standing {
-    /// Largest |pi - angle| of hip and knee that counts as upright, rad.
-    pub angle_tol_rad: f64,
-    /// Largest shortfall of the bar point below its standing height, m.
-    pub height_tol_m: f64,
-}
-
-impl Standing {
-    /// How far a posture is outside the standing tolerances: the root sum of squares of the
-    /// hip and knee excess over `angle_tol_rad` (in deg) and the bar-point shortfall beyond
-    /// `height_tol_m` (in cm). Zero exactly when the posture counts as standing.
-    pub fn deviation(&self, hip_rad: f64, knee_rad: f64, bar_shortfall_m: f64) -> f64 {
-        let angle = |a: f64| ((PI - a).abs() - self.angle_tol_rad).max(0.0).to_degrees();
-        let height = (bar_shortfall_m - self.height_tol_m).max(0.0) * 100.0;
-        (angle(hip_rad).powi(2) + angle(knee_rad).powi(2) + height.powi(2)).sqrt()
-    }
-}
+use super::Rollout;
 
 /// Which torques drive the joints.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Drive {
-    /// Holding torques until `hold_s`, then the torque generators (docs/model.md §7).
+    /// Holding torques during the protocol's hold, then the torque generators (docs/model.md
+    /// §7).
     Model,
     /// No joint torques at all (passive model).
     Passive,
@@ -72,19 +34,27 @@ pub enum StepPhase {
 }
 
 /// Options of a rollout.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RolloutOptions {
-    /// When to stop.
-    pub stop: StopAt,
+    /// What the subject does: its phases, events and when the rollout stops.
+    pub protocol: Protocol,
     /// Which torques act.
     pub drive: Drive,
 }
 
-impl Default for RolloutOptions {
-    fn default() -> Self {
+impl RolloutOptions {
+    /// A squat jump driven by the model, stopped at `stop`.
+    pub fn jump(stop: StopAt) -> Self {
         RolloutOptions {
-            stop: StopAt::Landing,
+            protocol: Protocol::SquatJump(stop),
             drive: Drive::Model,
         }
+    }
+}
+
+impl Default for RolloutOptions {
+    /// A squat jump driven by the model, to landing (as `squatjump run`).
+    fn default() -> Self {
+        RolloutOptions::jump(StopAt::Landing)
     }
 }

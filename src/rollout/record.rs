@@ -6,7 +6,9 @@ use crate::engine::rapier::prelude::*;
 use crate::model::Model;
 use crate::scene::{ActivationClock, Joints};
 
-use super::options::StopAt;
+use super::protocol::Protocol;
+#[cfg(doc)]
+use super::protocol::StopAt;
 use super::Rollout;
 
 /// One row of the record: the state at the end of a step, and the torques, activations and
@@ -74,7 +76,7 @@ pub enum Outcome {
     Fell,
     /// The state became non-finite or a velocity exploded.
     Diverged,
-    /// Reached standing without a flight phase ([`StopAt::Standing`] only).
+    /// Reached standing without a flight phase ([`Protocol::Lift`] only).
     Stood,
 }
 
@@ -142,7 +144,7 @@ pub struct RolloutResult {
     pub steps: usize,
     /// Time step, s.
     pub dt: f64,
-    /// Start of the push-off (end of the hold), s.
+    /// End of the protocol's hold ([`Protocol::hold_s`]), s.
     pub hold_s: f64,
     /// Origin of the activation clock the run used.
     pub activation_clock: ActivationClock,
@@ -150,7 +152,7 @@ pub struct RolloutResult {
     pub total_mass_kg: f64,
     /// Gravity, m/s^2.
     pub gravity_m_s2: f64,
-    /// `StopAt::Standing` only: the push-off row closest to standing and its
+    /// [`Protocol::Lift`] only: the lift's row closest to standing and its
     /// [`Standing::deviation`](super::Standing::deviation) (0 when the lift reached standing).
     pub closest_to_standing: Option<(usize, f64)>,
 }
@@ -163,17 +165,13 @@ pub const RECORD_PUSH_OFF_S: f64 = 1.0;
 /// (a 1 m jump flies 0.9 s).
 pub const RECORD_FLIGHT_S: f64 = 1.0;
 
-/// Rows preallocated in the record of a rollout: up to the hold plus
-/// [`RECORD_PUSH_OFF_S`] when it stops at toe-off, plus [`RECORD_FLIGHT_S`] more when it
-/// stops at landing, the whole end time with [`StopAt::End`] and [`StopAt::Standing`] (a lift
-/// may take its whole end time); never more than the end time.
-pub fn record_capacity(model: &Model, stop: StopAt) -> usize {
+/// Rows preallocated in the record of a rollout of `protocol`: up to the hold plus
+/// [`RECORD_PUSH_OFF_S`] for a squat jump to toe-off, plus [`RECORD_FLIGHT_S`] more to
+/// landing, the whole end time with [`StopAt::End`] and for a lift (which may take its whole
+/// end time); never more than the end time.
+pub fn record_capacity(model: &Model, protocol: Protocol) -> usize {
     let i = &model.scene.integration;
-    let span = match stop {
-        StopAt::ToeOff => model.scene.hold_s + RECORD_PUSH_OFF_S,
-        StopAt::Landing => model.scene.hold_s + RECORD_PUSH_OFF_S + RECORD_FLIGHT_S,
-        StopAt::End | StopAt::Standing(_) => i.end_s,
-    };
+    let span = protocol.record_span_s(&model.scene);
     ((span / i.dt_s).ceil() as usize).min(model.max_steps) + 1
 }
 

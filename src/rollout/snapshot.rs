@@ -11,9 +11,10 @@
 use crate::model::{Model, World};
 use crate::scene::Scene;
 
-use super::options::{Drive, RolloutOptions, StopAt};
-use super::record::{ConstraintErrors, Outcome, Pose, Sample};
-use super::{Kinematics, Rollout};
+use super::options::{Drive, RolloutOptions};
+use super::protocol::{Protocol, StopAt};
+use super::record::Outcome;
+use super::{Record, Rollout, State};
 
 /// A rollout of a model at the end of its hold: what a rollout from `t = 0` would hold at
 /// `t = hold_s`.
@@ -22,23 +23,19 @@ pub struct HoldSnapshot {
     /// The scene, with the activation timings of the model it was taken from (the timings
     /// are ignored when matching a model).
     scene: Scene,
+    /// Length of the hold, s ([`Protocol::hold_s`]).
+    hold_s: f64,
     world: World,
-    steps: usize,
-    t: f64,
-    record: Vec<Sample>,
-    poses: Vec<Pose>,
-    kin: Kinematics,
-    start_com_y: f64,
-    limit_flags: u8,
-    constraint: ConstraintErrors,
-    /// The tendons' state at the end of the hold (docs/model.md §18).
-    actuators: crate::actuators::ActuatorState,
+    state: State,
+    /// The record of the hold, with its body poses.
+    record: Record,
 }
 
 /// Why a model cannot start from a [`HoldSnapshot`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SnapshotError {
-    /// The model's scene differs from the snapshot's in more than the activation timings.
+    /// The model's scene differs from the snapshot's in more than the activation timings, or
+    /// the rollout's protocol has another hold, or its drive is not the model's.
     OtherScene,
     /// The hold itself ended the rollout (a fall, a divergence, or an end time inside it).
     HoldEnded(Outcome),
@@ -69,54 +66,55 @@ fn same_but_timings(a: &Scene, b: &Scene) -> bool {
 
 impl HoldSnapshot {
     /// Steps a rollout of `model` (generator torques, so that the hold is the model's own)
-    /// through its hold, recording the body poses too (so that rollouts that draw the model
-    /// can start from it).
+    /// through the hold that every protocol starts with, recording the body poses too (so
+    /// that rollouts that draw the model can start from it).
     pub fn new(model: &Model) -> Result<HoldSnapshot, SnapshotError> {
-        let options = RolloutOptions {
-            stop: StopAt::End,
-            drive: Drive::Model,
-        };
         // Not counted by `rollouts_started`: the hold is not a rollout.
         let place = &model.placement;
         let world = Box::new(model.world.clone());
+        let options = HoldSnapshot::hold_options();
         let mut r = Rollout::bare(model, options, place, world).record_poses();
         r.start_here();
-        let hold_s = model.scene.hold_s;
-        while r.t < hold_s - 1e-12 {
+        while r.in_hold(r.state.t) {
             if !r.step() {
                 return Err(SnapshotError::HoldEnded(
-                    r.outcome.unwrap_or(Outcome::NoTakeoff),
+                    r.events.outcome.unwrap_or(Outcome::NoTakeoff),
                 ));
             }
         }
         Ok(HoldSnapshot::of(r))
     }
 
+    /// The options of the rollout that simulates the hold (any protocol's hold is the same:
+    /// no event is detected in it).
+    pub(super) fn hold_options() -> RolloutOptions {
+        RolloutOptions {
+            protocol: Protocol::SquatJump(StopAt::End),
+            drive: Drive::Model,
+        }
+    }
+
     /// The state of a rollout stopped at the end of its hold.
     pub(super) fn of(r: Rollout<'_>) -> HoldSnapshot {
         HoldSnapshot {
             scene: r.model.scene.clone(),
+            hold_s: r.hold_s,
             world: *r.world,
-            steps: r.steps,
-            t: r.t,
+            state: r.state,
             record: r.record,
-            poses: r.poses,
-            kin: r.kin,
-            start_com_y: r.start_com_y,
-            limit_flags: r.limit_flags,
-            constraint: r.constraint,
-            actuators: r.actuators,
         }
     }
 
     /// Steps the snapshot covers (the hold), and its time, s.
     pub fn steps(&self) -> (usize, f64) {
-        (self.steps, self.t)
+        (self.state.steps, self.state.t)
     }
 
     /// A rollout of `model` (built from the snapshot's scene with any activation timings)
     /// starting at the end of the hold: the world, the record and the state are cloned from
-    /// the snapshot. `options.drive` must be [`Drive::Model`] (a passive model has no hold).
+    /// the snapshot, and the protocol's detectors start afresh. `options.drive` must be
+    /// [`Drive::Model`] (a passive model has no hold), and `options.protocol`'s hold the
+    /// snapshot's.
     pub fn rollout<'m>(
         &self,
         model: &'m Model,
@@ -159,29 +157,23 @@ impl HoldSnapshot {
         world: Box<World>,
         poses: bool,
     ) -> Result<Rollout<'m>, SnapshotError> {
-        if options.drive != Drive::Model || !same_but_timings(&self.scene, &model.scene) {
+        let same_hold = options.protocol.hold_s(&model.scene) == self.hold_s;
+        if options.drive != Drive::Model
+            || !same_hold
+            || !same_but_timings(&self.scene, &model.scene)
+        {
             return Err(SnapshotError::OtherScene);
         }
         let mut r = Rollout::bare(model, options, place, world);
         if poses {
             r = r.record_poses();
-            r.poses.extend_from_slice(&self.poses);
+            r.record.poses.extend_from_slice(&self.record.poses);
         }
-        r.steps = self.steps;
-        r.t = self.t;
-        r.record.extend_from_slice(&self.record);
-        r.kin = self.kin;
-        r.start_com_y = self.start_com_y;
-        r.limit_flags = self.limit_flags;
-        r.constraint = self.constraint;
-        r.actuators = self.actuators;
-        if let StopAt::Standing(_) = options.stop {
-            // The standing bar height comes from the start posture, as in `Rollout::new`.
-            let place = &model.placement;
-            let mut start = Rollout::bare(model, options, place, Box::new(model.world.clone()));
-            start.start_here();
-            r.standing_bar_y = start.standing_bar_y;
-        }
+        r.record.samples.extend_from_slice(&self.record.samples);
+        r.state = self.state.clone();
+        // Nothing is detected in the hold: the protocol's detectors start as at t = 0 (the
+        // start measurements they use are in the state).
+        r.events = options.protocol.start(&r);
         Ok(r)
     }
 }

@@ -1,11 +1,13 @@
-//! One time step of a rollout: the torques, rapier's pipeline step, the record row, and the
-//! events (toe-off, landing) and failures detected at its end.
+//! One time step of a rollout: the torques (the drive's, or a controller's), rapier's
+//! pipeline step, the record row, and the protocol's event detectors at its end.
 
 use crate::engine::rapier::prelude::*;
 use crate::engine::{float, real};
 
-use super::options::{Drive, StepPhase, StopAt};
-use super::record::{Outcome, Sample};
+use super::control::{ControlInput, Controller};
+use super::options::{Drive, StepPhase};
+use super::protocol::StepEnd;
+use super::record::Sample;
 use super::Rollout;
 
 /// What the torque phase of a step hands to the rest of it: the step's start time, s, and
@@ -41,41 +43,64 @@ impl Rollout<'_> {
 
     /// Advances one time step. Returns false when the rollout has ended.
     pub fn step(&mut self) -> bool {
-        self.step_probed(|_| {})
+        self.step_inner(None, |_| {})
+    }
+
+    /// Advances one time step with `controller`'s joint torques instead of the drive's (the
+    /// controller sees the drive's in [`ControlInput::drive_torques`], and may return them,
+    /// scaled, added to or ignored). Returns false when the rollout has ended.
+    pub fn step_with(&mut self, controller: &mut dyn Controller) -> bool {
+        self.step_inner(Some(controller), |_| {})
     }
 
     /// [`Rollout::step`], calling `probe` at the boundaries between squatjump's own work and
     /// rapier's pipeline step (so that a test can tell whose allocations are whose).
-    pub fn step_probed(&mut self, mut probe: impl FnMut(StepPhase)) -> bool {
-        if self.outcome.is_some() {
+    pub fn step_probed(&mut self, probe: impl FnMut(StepPhase)) -> bool {
+        self.step_inner(None, probe)
+    }
+
+    /// [`Rollout::step_with`], calling `probe` as [`Rollout::step_probed`] does.
+    pub fn step_with_probed(
+        &mut self,
+        controller: &mut dyn Controller,
+        probe: impl FnMut(StepPhase),
+    ) -> bool {
+        self.step_inner(Some(controller), probe)
+    }
+
+    fn step_inner(
+        &mut self,
+        controller: Option<&mut dyn Controller>,
+        mut probe: impl FnMut(StepPhase),
+    ) -> bool {
+        if self.events.outcome.is_some() {
             return false;
         }
-        let applied = self.apply_torques(&mut probe);
+        let applied = self.apply_torques(controller, &mut probe);
         probe(StepPhase::PhysicsStart);
-        self.world.step(&mut self.pipeline, self.model);
+        self.world.step(&mut self.scratch.pipeline, self.model);
         probe(StepPhase::PhysicsEnd);
         self.after_physics(applied, probe)
     }
 
-    /// The first part of a step: the torques from the state at its start, applied to the
-    /// bodies. Returns what [`Rollout::after_physics`] needs.
-    pub(super) fn apply_torques(&mut self, probe: &mut impl FnMut(StepPhase)) -> Applied {
+    /// The drive's activations and torques for a step starting now.
+    fn drive(&mut self) -> ([f64; 3], [f64; 3]) {
         let model = self.model;
-        let scene = &model.scene;
-        let t0 = self.t;
-        // Torques from the state at the start of the step.
-        let (act, torque) = match self.options.drive {
+        let t0 = self.state.t;
+        match self.options.drive {
             Drive::Passive => ([0.0; 3], [0.0; 3]),
-            Drive::Model if t0 < scene.hold_s - 1e-12 => {
+            Drive::Model if self.in_hold(t0) => {
                 let hold = self.holding_torques();
-                (model.generators).hold(&mut self.actuators, &self.kin.angle, &hold);
+                let s = &mut self.state;
+                (model.generators).hold(&mut s.actuators, &s.kin.angle, &hold);
                 ([0.0; 3], hold)
             }
             Drive::Model => {
-                let (k, dt) = (&self.kin, scene.integration.dt_s);
-                let (act, mut torque) =
-                    (model.generators).drive(&mut self.actuators, t0, dt, &k.angle, &k.omega);
-                if !self.slot_attached {
+                let dt = model.scene.integration.dt_s;
+                let s = &mut self.state;
+                let (k, a) = (&s.kin, &mut s.actuators);
+                let (act, mut torque) = (model.generators).drive(a, t0, dt, &k.angle, &k.omega);
+                if !self.state.slot_attached {
                     let limit = self.flight_limit_torques();
                     for (t, l) in torque.iter_mut().zip(limit) {
                         *t += l;
@@ -83,7 +108,33 @@ impl Rollout<'_> {
                 }
                 (act, torque)
             }
-        };
+        }
+    }
+
+    /// The first part of a step: the torques from the state at its start (the drive's, or
+    /// the controller's), applied to the bodies. Returns what [`Rollout::after_physics`]
+    /// needs.
+    pub(super) fn apply_torques(
+        &mut self,
+        controller: Option<&mut dyn Controller>,
+        probe: &mut impl FnMut(StepPhase),
+    ) -> Applied {
+        let t0 = self.state.t;
+        let (act, mut torque) = self.drive();
+        if let Some(c) = controller {
+            let k = &self.state.kin;
+            torque = c.torques(&ControlInput {
+                t_s: t0,
+                dt_s: self.model.scene.integration.dt_s,
+                phase: self.phase(),
+                angle: k.angle,
+                omega: k.omega,
+                com: k.com,
+                com_v: k.com_v,
+                activation: act,
+                drive_torques: torque,
+            });
+        }
         let h = &self.place.handles;
         let [t_hip, t_knee, t_ankle] = torque;
         probe(StepPhase::ApplyTorques);
@@ -102,28 +153,42 @@ impl Rollout<'_> {
     }
 
     /// The rest of a step, after rapier's pipeline step: the force plate, the kinematics, the
-    /// record row and the events. Returns false when the rollout has ended.
+    /// divergence check, the record row, the protocol's detectors and the end time. Returns
+    /// false when the rollout has ended.
     pub(super) fn after_physics(
         &mut self,
         applied: Applied,
         mut probe: impl FnMut(StepPhase),
     ) -> bool {
-        let Applied { t0, act, torque } = applied;
-        let model = self.model;
-        let scene = &model.scene;
-        self.steps += 1;
-        self.t = self.steps as f64 * scene.integration.dt_s;
+        self.state.steps += 1;
+        self.state.t = self.state.steps as f64 * self.model.scene.integration.dt_s;
         let (grf_x, grf_y, cop_x) = self.ground_reaction();
-        self.kin = self.kinematics();
-        let k = self.kin;
-        if !k.finite || !grf_y.is_finite() || k.max_speed > MAX_SPEED_M_S {
-            self.divergence = Some(self.divergence_at(grf_y));
-            self.outcome = Some(Outcome::Diverged);
+        self.state.kin = self.kinematics();
+        if self.diverged(grf_y) {
             return false;
         }
         self.track_constraints();
-        self.record.push(Sample {
-            t: self.t,
+        self.push_sample(applied, grf_x, grf_y, cop_x);
+        let at = StepEnd {
+            row: self.record.samples.len() - 1,
+            grf_y,
+            pushing: !self.in_hold(self.state.t),
+            after_hold: !self.in_hold(self.state.t) && !self.in_hold(applied.t0),
+        };
+        let protocol = self.options.protocol;
+        let ended = protocol
+            .detect(self, at, &mut probe)
+            .or_else(|| self.end_time());
+        self.events.outcome = ended;
+        ended.is_none()
+    }
+
+    /// Appends the step's row to the record (and the pose, when poses are recorded).
+    fn push_sample(&mut self, applied: Applied, grf_x: f64, grf_y: f64, cop_x: Option<f64>) {
+        let Applied { act, torque, .. } = applied;
+        let k = self.state.kin;
+        self.record.samples.push(Sample {
+            t: self.state.t,
             angle: k.angle,
             omega: k.omega,
             act,
@@ -142,101 +207,9 @@ impl Rollout<'_> {
             global_power: grf_y * k.com_v[1],
             cop_x,
         });
-        if self.poses.capacity() > self.poses.len() {
+        if self.record.poses.capacity() > self.record.poses.len() {
             let pose = self.pose();
-            self.poses.push(pose);
+            self.record.poses.push(pose);
         }
-        let row = self.record.len() - 1;
-        let pushing = self.t >= scene.hold_s - 1e-12;
-        match self.toe_off {
-            None => {
-                if pushing {
-                    // Rows inside a toe-off candidate's confirmation window are flagged
-                    // aside: they belong to the push-off only if the candidate is reset.
-                    let flags = self.limits_broken();
-                    if self.toe_off_candidate.is_none() {
-                        self.limit_flags |= flags;
-                    } else {
-                        self.pending_limit_flags |= flags;
-                    }
-                }
-                let upright = k.upper_sin > 0.0;
-                if k.com[1] < 0.5 * self.start_com_y || !upright {
-                    self.outcome = Some(Outcome::Fell);
-                    return false;
-                }
-                // Toe-off: the first row after the hold whose GRF is below the threshold and
-                // after which it stays below for the confirmation window (a toe grazing the
-                // plate around the threshold does not end the push-off).
-                // The model stays in its push-off state (toe slot attached, push-off toe
-                // iterations, no flight limit torques) until the candidate is confirmed, so a
-                // reset candidate leaves no trace on the push-off.
-                if pushing && t0 >= scene.hold_s - 1e-12 {
-                    if grf_y < scene.toe_off_threshold_n {
-                        if let StopAt::Standing(_) = self.options.stop {
-                            // A lift allows no flight phase: the first dip ends it.
-                            self.toe_off = Some(row);
-                            self.outcome = Some(Outcome::Jumped);
-                            return false;
-                        }
-                        if self.toe_off_candidate.is_none() {
-                            self.toe_off_candidate = Some(row);
-                            self.pending_limit_flags = 0;
-                        }
-                    } else if self.toe_off_candidate.take().is_some() {
-                        self.limit_flags |= self.pending_limit_flags;
-                        self.pending_limit_flags = 0;
-                    }
-                    if let StopAt::Standing(standing) = self.options.stop {
-                        let shortfall = self.standing_bar_y - self.bar_point_y();
-                        let d = standing.deviation(k.angle[0], k.angle[1], shortfall);
-                        if self.closest_to_standing.is_none_or(|(_, best)| d < best) {
-                            self.closest_to_standing = Some((row, d));
-                        }
-                        if d == 0.0 {
-                            self.outcome = Some(Outcome::Stood);
-                            return false;
-                        }
-                    }
-                }
-                if let Some(c) = self.toe_off_candidate {
-                    if self.t - self.record[c].t >= scene.toe_off_confirm_s - 1e-12 {
-                        self.toe_off = Some(c);
-                        if self.slot_attached {
-                            probe(StepPhase::ReleaseStart);
-                            self.release_toe_slot();
-                            probe(StepPhase::ReleaseEnd);
-                        }
-                        if self.options.stop == StopAt::ToeOff {
-                            self.outcome = Some(Outcome::Jumped);
-                            return false;
-                        }
-                    }
-                }
-            }
-            Some(to) => {
-                let flying = self.t - self.record[to].t;
-                if self.landing.is_none()
-                    && flying > 0.02
-                    && k.com_v[1] < 0.0
-                    && grf_y > scene.toe_off_threshold_n
-                {
-                    self.landing = Some(row);
-                    if self.options.stop == StopAt::Landing {
-                        self.outcome = Some(Outcome::Jumped);
-                        return false;
-                    }
-                }
-            }
-        }
-        if self.steps >= model.max_steps {
-            self.outcome = Some(if self.toe_off.is_some() {
-                Outcome::Jumped
-            } else {
-                Outcome::NoTakeoff
-            });
-            return false;
-        }
-        true
     }
 }

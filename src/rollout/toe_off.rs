@@ -21,7 +21,7 @@ pub const FLIGHT_LOWER_LIMIT_RAD: f64 = 0.6;
 impl Rollout<'_> {
     /// The anatomical limits (docs/model.md §8.7) that the current posture breaks, as bits.
     pub(super) fn limits_broken(&self) -> u8 {
-        let a = self.kin.angle;
+        let a = self.state.kin.angle;
         let mut flags = 0;
         if a[0] > PI {
             flags |= HIP_OVER_PI;
@@ -46,16 +46,16 @@ impl Rollout<'_> {
         if let Some(j) = self.world.impulse_joints.get_mut(h.toe_slot, true) {
             j.data.set_enabled(false);
         }
-        self.slot_attached = false;
+        self.state.slot_attached = false;
         let extra = self.model.scene.integration.toe_extra_iterations;
         if extra.flight != extra.push_off {
             for &link in &h.toe {
                 self.world.bodies[link].set_additional_solver_iterations(extra.flight);
             }
         }
-        let [hip, knee, ankle] = self.kin.angle;
+        let [hip, knee, ankle] = self.state.kin.angle;
         let lo = FLIGHT_LOWER_LIMIT_RAD;
-        self.flight_range = [
+        self.state.flight_range = [
             [hip.min(lo), hip.max(PI)],
             [knee.min(lo), knee.max(PI)],
             [ankle.min(-ANKLE_LIMIT_RAD), ankle.max(ANKLE_LIMIT_RAD)],
@@ -72,8 +72,8 @@ impl Rollout<'_> {
         );
         let mut t = [0.0; 3];
         for (i, tau) in t.iter_mut().enumerate() {
-            let [lo, hi] = self.flight_range[i];
-            let (theta, omega) = (self.kin.angle[i], self.kin.omega[i]);
+            let [lo, hi] = self.state.flight_range[i];
+            let (theta, omega) = (self.state.kin.angle[i], self.state.kin.omega[i]);
             if theta > hi {
                 *tau = -k * (theta - hi) - b * omega;
             } else if theta < lo {

@@ -4,7 +4,7 @@
 use std::f64::consts::PI;
 
 use crate::model::Model;
-use crate::rollout::{simulate, Outcome, RolloutOptions, RolloutResult, Standing, StopAt};
+use crate::rollout::{simulate, Outcome, Protocol, RolloutOptions, RolloutResult, Standing};
 use crate::scene::Scene;
 
 use super::FAILURE_SCORE;
@@ -22,7 +22,7 @@ pub fn simulate_lift(scene: &Scene, standing: Standing) -> RolloutResult {
     simulate(
         &Model::build(scene),
         RolloutOptions {
-            stop: StopAt::Standing(standing),
+            protocol: Protocol::Lift(standing),
             ..RolloutOptions::default()
         },
     )

@@ -6,7 +6,7 @@ use crate::analysis::summarize;
 use crate::analysis::RunSummary;
 use crate::error::{Error, Result};
 use crate::model::Model;
-use crate::rollout::{simulate, Outcome, RolloutOptions, RolloutResult, StopAt};
+use crate::rollout::{simulate, Outcome, Protocol, RolloutOptions, RolloutResult, StopAt};
 use crate::scene::Scene;
 
 use super::{apply, lift, Goal, ScoreTerm, Variable};
@@ -30,7 +30,7 @@ pub fn score(scene: &Scene, vars: &[Variable], goal: &Goal, x: &[f64]) -> f64 {
 /// torques.
 pub(super) fn to_toe_off() -> RolloutOptions {
     RolloutOptions {
-        stop: StopAt::ToeOff,
+        protocol: Protocol::SquatJump(StopAt::ToeOff),
         ..RolloutOptions::default()
     }
 }

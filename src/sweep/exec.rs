@@ -13,7 +13,7 @@ use crate::analysis;
 use crate::error::{Error, Result};
 use crate::model::Model;
 use crate::predict::{self, loads};
-use crate::rollout::{simulate, RolloutOptions, StopAt};
+use crate::rollout::{simulate, Protocol, RolloutOptions, StopAt};
 use crate::search::{self, Goal, Method, SearchOptions};
 
 /// The library method of a sweep file's method; `default_cooling` is simulated annealing's
@@ -146,7 +146,7 @@ fn run_search(
 
 fn landing() -> RolloutOptions {
     RolloutOptions {
-        stop: StopAt::Landing,
+        protocol: Protocol::SquatJump(StopAt::Landing),
         ..RolloutOptions::default()
     }
 }
@@ -178,7 +178,7 @@ pub fn run_point(
             let result = simulate(
                 &Model::try_build(&sc)?,
                 RolloutOptions {
-                    stop,
+                    protocol: Protocol::SquatJump(stop),
                     ..RolloutOptions::default()
                 },
             );

@@ -5,7 +5,9 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 use squatjump::search::{Method, SearchOptions};
-use squatjump::{load_scene, Model, Override, RolloutOptions, RolloutResult, Scene, StopAt};
+use squatjump::{
+    load_scene, Model, Override, Protocol, RolloutOptions, RolloutResult, Scene, StopAt,
+};
 
 /// The shipped scenes.
 pub const SHIPPED: [&str; 4] = [
@@ -41,7 +43,7 @@ pub fn run(scene: &Scene) -> RolloutResult {
     squatjump::simulate(
         &model,
         RolloutOptions {
-            stop: StopAt::Landing,
+            protocol: Protocol::SquatJump(StopAt::Landing),
             ..RolloutOptions::default()
         },
     )

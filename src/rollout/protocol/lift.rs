@@ -1,0 +1,64 @@
+//! The lift of the one-repetition maximum (docs/model.md §13): hold → lift → standing. Its
+//! events are standing (hip, knee and bar point within [`Standing`]'s tolerances) and a
+//! flight phase (the first vertical GRF below the toe-off threshold after the hold), which a
+//! lift does not allow: either ends it.
+
+use std::f64::consts::PI;
+
+use super::StepEnd;
+use crate::rollout::record::Outcome;
+use crate::rollout::{standing_rise, Rollout};
+
+/// What counts as standing at the end of a lift: hip and knee within `angle_tol_rad` of
+/// pi (upright), and the bar point (the barbell's centre, or the hip without a barbell) no
+/// lower than its height in upright standing (hip = knee = pi, ankle 0, sole flat) minus
+/// `height_tol_m`.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Standing {
+    /// Largest |pi - angle| of hip and knee that counts as upright, rad.
+    pub angle_tol_rad: f64,
+    /// Largest shortfall of the bar point below its standing height, m.
+    pub height_tol_m: f64,
+}
+
+impl Standing {
+    /// How far a posture is outside the standing tolerances: the root sum of squares of the
+    /// hip and knee excess over `angle_tol_rad` (in deg) and the bar-point shortfall beyond
+    /// `height_tol_m` (in cm). Zero exactly when the posture counts as standing.
+    pub fn deviation(&self, hip_rad: f64, knee_rad: f64, bar_shortfall_m: f64) -> f64 {
+        let angle = |a: f64| ((PI - a).abs() - self.angle_tol_rad).max(0.0).to_degrees();
+        let height = (bar_shortfall_m - self.height_tol_m).max(0.0) * 100.0;
+        (angle(hip_rad).powi(2) + angle(knee_rad).powi(2) + height.powi(2)).sqrt()
+    }
+}
+
+/// Height of the bar point in upright standing, in the world, m: its height at the start
+/// plus [`standing_rise`].
+pub(super) fn standing_bar_y(r: &Rollout<'_>) -> f64 {
+    r.state.start_bar_y + standing_rise(&r.model.scene)
+}
+
+/// The lift's detectors at the end of a step: the anatomical limits, a fall, a flight phase
+/// and standing (tracking the row closest to it).
+pub(super) fn detect(r: &mut Rollout<'_>, standing: Standing, at: StepEnd) -> Option<Outcome> {
+    r.track_limits(at.pushing);
+    if r.fell() {
+        return Some(Outcome::Fell);
+    }
+    if !at.after_hold {
+        return None;
+    }
+    if at.grf_y < r.model.scene.toe_off_threshold_n {
+        // A lift allows no flight phase: the first dip ends it.
+        r.events.toe_off = Some(at.row);
+        return Some(Outcome::Jumped);
+    }
+    let shortfall = r.events.standing_bar_y - r.bar_point_y();
+    let k = &r.state.kin;
+    let d = standing.deviation(k.angle[0], k.angle[1], shortfall);
+    let closest = &mut r.events.closest_to_standing;
+    if closest.is_none_or(|(_, best)| d < best) {
+        *closest = Some((at.row, d));
+    }
+    (d == 0.0).then_some(Outcome::Stood)
+}

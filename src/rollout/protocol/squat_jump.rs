@@ -1,0 +1,117 @@
+//! The squat jump (docs/model.md §8): hold → push-off → flight → landing. Its events are
+//! toe-off (confirmed over a window, then the toe slot released) and landing; it stops at
+//! toe-off, at landing or at the end time ([`StopAt`]).
+
+#[cfg(doc)]
+use super::Protocol;
+use super::{Phase, StepEnd};
+use crate::rollout::record::{Outcome, RECORD_FLIGHT_S, RECORD_PUSH_OFF_S};
+use crate::rollout::{Rollout, StepPhase};
+use crate::scene::Scene;
+
+/// When a squat jump ([`Protocol::SquatJump`]) stops.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StopAt {
+    /// At toe-off (all a jump-height or toe-off-kinematics score needs).
+    ToeOff,
+    /// At landing after the flight, or the end time.
+    Landing,
+    /// At the scene's end time, whatever happens.
+    End,
+}
+
+/// Simulated time a squat jump stopped at `stop` is expected to need, s: the hold plus
+/// [`RECORD_PUSH_OFF_S`] to toe-off, plus [`RECORD_FLIGHT_S`] more to landing, the end time
+/// with [`StopAt::End`].
+pub(super) fn record_span_s(stop: StopAt, hold_s: f64, scene: &Scene) -> f64 {
+    match stop {
+        StopAt::ToeOff => hold_s + RECORD_PUSH_OFF_S,
+        StopAt::Landing => hold_s + RECORD_PUSH_OFF_S + RECORD_FLIGHT_S,
+        StopAt::End => scene.integration.end_s,
+    }
+}
+
+/// The phase after the hold: push-off until toe-off is confirmed, flight until landing.
+pub(super) fn phase(r: &Rollout<'_>) -> Phase {
+    match (r.events.toe_off, r.events.landing) {
+        (None, _) => Phase::PushOff,
+        (Some(_), None) => Phase::Flight,
+        (Some(_), Some(_)) => Phase::Landed,
+    }
+}
+
+/// The squat jump's detectors at the end of a step: the push-off's (anatomical limits, fall,
+/// toe-off) before toe-off, landing after it.
+pub(super) fn detect(
+    r: &mut Rollout<'_>,
+    stop: StopAt,
+    at: StepEnd,
+    probe: &mut impl FnMut(StepPhase),
+) -> Option<Outcome> {
+    let Some(to) = r.events.toe_off else {
+        r.track_limits(at.pushing);
+        if r.fell() {
+            return Some(Outcome::Fell);
+        }
+        if at.after_hold {
+            toe_off_candidate(r, at);
+        }
+        return confirm_toe_off(r, stop, probe);
+    };
+    landing(r, to, stop, at)
+}
+
+/// Toe-off candidates: the first row after the hold whose GRF is below the threshold starts
+/// one; a row at or above it resets it (a toe grazing the plate around the threshold does not
+/// end the push-off). The model stays in its push-off state (toe slot attached, push-off toe
+/// iterations, no flight limit torques) until the candidate is confirmed, so a reset
+/// candidate leaves no trace on the push-off.
+fn toe_off_candidate(r: &mut Rollout<'_>, at: StepEnd) {
+    let e = &mut r.events;
+    if at.grf_y < r.model.scene.toe_off_threshold_n {
+        if e.toe_off_candidate.is_none() {
+            e.toe_off_candidate = Some(at.row);
+            e.pending_limit_flags = 0;
+        }
+    } else if e.toe_off_candidate.take().is_some() {
+        r.state.limit_flags |= e.pending_limit_flags;
+        e.pending_limit_flags = 0;
+    }
+}
+
+/// Toe-off: a candidate below the threshold for the confirmation window is confirmed, and the
+/// toe slot released.
+fn confirm_toe_off(
+    r: &mut Rollout<'_>,
+    stop: StopAt,
+    probe: &mut impl FnMut(StepPhase),
+) -> Option<Outcome> {
+    let c = r.events.toe_off_candidate?;
+    if r.state.t - r.record.samples[c].t < r.model.scene.toe_off_confirm_s - 1e-12 {
+        return None;
+    }
+    r.events.toe_off = Some(c);
+    if r.state.slot_attached {
+        probe(StepPhase::ReleaseStart);
+        r.release_toe_slot();
+        probe(StepPhase::ReleaseEnd);
+    }
+    (stop == StopAt::ToeOff).then_some(Outcome::Jumped)
+}
+
+/// Landing: after 20 ms of flight, the COM falling and the GRF back over the threshold.
+fn landing(r: &mut Rollout<'_>, to: usize, stop: StopAt, at: StepEnd) -> Option<Outcome> {
+    let flying = r.state.t - r.record.samples[to].t;
+    let falling = r.state.kin.com_v[1] < 0.0;
+    if r.events.landing.is_none()
+        && flying > 0.02
+        && falling
+        && at.grf_y > r.model.scene.toe_off_threshold_n
+    {
+        r.events.landing = Some(at.row);
+        if stop == StopAt::Landing {
+            return Some(Outcome::Jumped);
+        }
+    }
+    None
+}
