@@ -15,6 +15,11 @@
 //! A [`Model`] never changes during a rollout: a rollout clones its [`World`] and steps the
 //! clone.
 
+mod foot;
+mod ground;
+mod joints;
+mod segments;
+
 use std::f64::consts::{FRAC_PI_2, PI};
 
 use crate::engine::rapier::prelude::*;
@@ -22,7 +27,7 @@ use crate::engine::{from_d, real, vec2, DVec2};
 
 use crate::actuators::TorqueGenerators;
 use crate::error::{Error, Result};
-use crate::scene::{ContactModel, JointKind, Joints, Scene};
+use crate::scene::{ContactModel, Joints, Scene};
 
 /// Everything rapier steps: the sets and the pipeline's persistent structures.
 #[derive(Clone)]
@@ -346,6 +351,10 @@ impl Model {
 
     /// Validates a scene ([`crate::scene::validate_scene`]) and builds its world at the start
     /// posture; an invalid scene is an [`Error::Invalid`] naming the field.
+    ///
+    /// The parts are built in a fixed order (the handles, and so rapier's solver order,
+    /// follow it): the ground and plate, the foot, the segments above it, the toe links, then
+    /// the joints.
     pub fn try_build(scene: &Scene) -> Result<Model> {
         let invalid = |(field, message): (String, String)| Error::Invalid {
             path: std::path::PathBuf::from(format!("scene `{}`", scene.name)),
@@ -353,268 +362,46 @@ impl Model {
             message,
         };
         crate::scene::validate_scene(scene).map_err(invalid)?;
-        let s = &scene.subject;
         let pose = start_pose(scene);
-        let mut bodies = RigidBodySet::new();
-        let mut colliders = ColliderSet::new();
-        let mut joints = ImpulseJointSet::new();
-        let foot_groups =
-            InteractionGroups::new(FOOT_GROUP, GROUND_GROUP, InteractionTestMode::And);
-        let ground_groups =
-            InteractionGroups::new(GROUND_GROUP, FOOT_GROUP, InteractionTestMode::And);
-
-        // Ground and force plate. The plate's top is y = 0 when unloaded; a compliant plate
-        // starts in its static equilibrium under the model, `sink` below, and so does the
-        // model, so that the start is at rest.
-        let ground = bodies.insert(RigidBodyBuilder::fixed().build());
-        let plate_shape = |half_height: f64| {
-            ColliderBuilder::cuboid(2.0, real(half_height))
-                .translation(vec2(0.0, -half_height))
-                .friction(real(scene.friction))
-                .collision_groups(ground_groups)
+        let mut sets = Sets::default();
+        let plate = ground::build(&mut sets, scene);
+        let down = DVec2::new(0.0, -plate.sink);
+        let foot = foot::build_foot(&mut sets, scene, &pose, down).map_err(invalid)?;
+        let segs = segments::build(&mut sets, scene, &pose, down);
+        let toe = foot::build_toe(&mut sets, scene, down);
+        let bodies = joints::Bodies {
+            ground: plate.ground,
+            foot,
+            shanks: segs.shanks,
+            thighs: segs.thighs,
+            upper_body: segs.upper_body,
+            toe: &toe,
         };
-        let weight = scene.total_mass_kg() * scene.gravity_m_s2;
-        let (plate, plate_collider, sink) = match scene.contact_model() {
-            ContactModel::CompliantPlate {
-                stiffness_n_per_m: k,
-                damping_ns_per_m: c,
-                plate_mass_kg: m,
-            } => {
-                let sink = weight / k;
-                let plate = bodies.insert(
-                    RigidBodyBuilder::dynamic()
-                        .translation(vec2(0.0, -sink))
-                        .additional_mass_properties(MassProperties::new(
-                            Vector::ZERO,
-                            real(m),
-                            real(m * 0.1),
-                        ))
-                        .can_sleep(false)
-                        .build(),
-                );
-                let collider = colliders.insert_with_parent(
-                    plate_shape(0.05).density(0.0).build(),
-                    plate,
-                    &mut bodies,
-                );
-                // Vertical spring-damper; the target pre-loads the plate's own weight.
-                let spring = PrismaticJointBuilder::new(vec2(0.0, 1.0))
-                    .motor_model(MotorModel::ForceBased)
-                    .motor_position(real(m * scene.gravity_m_s2 / k), real(k), real(c))
-                    .contacts_enabled(false);
-                joints.insert(ground, plate, spring, true);
-                (Some(plate), collider, sink)
-            }
-            _ => {
-                let collider =
-                    colliders.insert_with_parent(plate_shape(0.5).build(), ground, &mut bodies);
-                (None, collider, 0.0)
-            }
-        };
-        let down = DVec2::new(0.0, -sink);
-
-        let dynamic = |translation: DVec2, angle: f64, com: DVec2, mass: f64, inertia: f64| {
-            RigidBodyBuilder::dynamic()
-                .translation(from_d(translation + down))
-                .rotation(real(angle))
-                .additional_mass_properties(MassProperties::new(
-                    from_d(com),
-                    real(mass),
-                    real(inertia),
-                ))
-                .can_sleep(false)
-                .build()
-        };
-
-        // Foot polygon.
-        let f = &s.foot;
-        let foot = bodies.insert(dynamic(
-            DVec2::ZERO,
-            pose.phi_foot,
-            DVec2::new(f.com[0], f.com[1]),
-            f.mass_kg,
-            f.inertia_kg_m2,
-        ));
-        let outline: Vec<Vector> = f.outline.iter().map(|p| vec2(p[0], p[1])).collect();
-        let foot_shape = ColliderBuilder::convex_hull(&outline)
-            .ok_or_else(|| {
-                invalid((
-                    "subject.foot.outline".into(),
-                    "has no convex hull (points too close together)".into(),
-                ))
-            })?
-            .density(0.0)
-            .friction(real(scene.friction))
-            .collision_groups(foot_groups)
-            .build();
-        colliders.insert_with_parent(foot_shape, foot, &mut bodies);
-
-        // Shanks, thighs, upper body (with barbell): no colliders.
-        let seg = |g: &crate::scene::Segment| DVec2::new(g.com_from_lower_joint_m, 0.0);
-        let shanks = bodies.insert(dynamic(
-            pose.ankle,
-            pose.phi_shanks,
-            seg(&s.shanks),
-            s.shanks.mass_kg,
-            s.shanks.inertia_kg_m2,
-        ));
-        let thighs = bodies.insert(dynamic(
-            pose.knee,
-            pose.phi_thighs,
-            seg(&s.thighs),
-            s.thighs.mass_kg,
-            s.thighs.inertia_kg_m2,
-        ));
-        let (ub_com, ub_mass, ub_inertia, barbell_local) = match scene.barbell {
-            None => (
-                s.upper_body.com_from_lower_joint_m,
-                s.upper_body.mass_kg,
-                s.upper_body.inertia_kg_m2,
-                None,
-            ),
-            Some(b) => {
-                let (m1, x1) = (s.upper_body.mass_kg, s.upper_body.com_from_lower_joint_m);
-                let (m2, x2) = (b.mass_kg, b.distance_from_hip_m);
-                let m = m1 + m2;
-                let x = (m1 * x1 + m2 * x2) / m;
-                let i = s.upper_body.inertia_kg_m2
-                    + m1 * (x1 - x).powi(2)
-                    + b.inertia_kg_m2
-                    + m2 * (x2 - x).powi(2);
-                (x, m, i, Some(vec2(x2, 0.0)))
-            }
-        };
-        let upper_body = bodies.insert(dynamic(
-            pose.hip,
-            pose.phi_upper,
-            DVec2::new(ub_com, 0.0),
-            ub_mass,
-            ub_inertia,
-        ));
-
-        // Toe links along the sole line from the ball.
-        let t = &s.toe;
-        let l = t.link_length_m;
-        let mut toe = Vec::with_capacity(t.links);
-        for i in 0..t.links {
-            let x0 = f.sole_length_m + i as f64 * l;
-            let mut rb = dynamic(
-                DVec2::new(x0, 0.0),
-                0.0,
-                DVec2::new(0.5 * l, 0.0),
-                t.link_mass_kg,
-                t.link_inertia_kg_m2,
-            );
-            rb.set_additional_solver_iterations(scene.integration.toe_extra_iterations.push_off);
-            let h = bodies.insert(rb);
-            colliders.insert_with_parent(
-                ColliderBuilder::cuboid(real(0.5 * l), real(0.5 * t.link_thickness_m))
-                    .translation(vec2(0.5 * l, 0.5 * t.link_thickness_m))
-                    .density(0.0)
-                    .friction(real(scene.friction))
-                    .collision_groups(foot_groups)
-                    .build(),
-                h,
-                &mut bodies,
-            );
-            toe.push(h);
-        }
-
-        let revolute = |a1: Vector, a2: Vector| {
-            RevoluteJointBuilder::new()
-                .local_anchor1(a1)
-                .local_anchor2(a2)
-                .contacts_enabled(false)
-        };
-        let anchors = |body1, anchor1, body2, anchor2| JointAnchors {
-            body1,
-            anchor1,
-            body2,
-            anchor2,
-        };
-        let ankle_a = anchors(foot, vec2(f.ankle[0], f.ankle[1]), shanks, Vector::ZERO);
-        let knee_a = anchors(shanks, vec2(s.shanks.length_m, 0.0), thighs, Vector::ZERO);
-        let hip_a = anchors(
-            thighs,
-            vec2(s.thighs.length_m, 0.0),
-            upper_body,
-            Vector::ZERO,
-        );
-        let mut multibody_joints = MultibodyJointSet::new();
-        let kind = scene.integration.joints;
-        // The joints are not addressed after the build (the rollout reads the bodies), so
-        // their handles are not kept.
-        let mut insert = |a: &JointAnchors, builder: GenericJoint| match kind {
-            JointKind::Impulse => {
-                joints.insert(a.body1, a.body2, builder, true);
-            }
-            JointKind::Multibody => {
-                multibody_joints
-                    .insert(a.body1, a.body2, builder, true)
-                    .expect("the segments and toe links form a tree");
-            }
-        };
-        // The joint frame of body 1 is turned by the start angle between the two bodies, so
-        // that a joint coordinate of zero is the start posture (multibody joints place their
-        // links from the coordinates; impulse joints are indifferent).
-        let posed = |a: &JointAnchors, relative: f64| {
-            let mut j: GenericJoint = revolute(a.anchor1, a.anchor2).build().into();
-            j.local_frame1.rotation = Rotation::new(real(relative));
-            j
-        };
-        insert(&ankle_a, posed(&ankle_a, pose.phi_shanks - pose.phi_foot));
-        insert(&knee_a, posed(&knee_a, pose.phi_thighs - pose.phi_shanks));
-        insert(&hip_a, posed(&hip_a, pose.phi_upper - pose.phi_thighs));
-
-        let mut toe_joint_anchors = Vec::with_capacity(t.links);
-        for i in 0..t.links {
-            let a = if i == 0 {
-                anchors(foot, vec2(f.sole_length_m, 0.0), toe[0], Vector::ZERO)
-            } else {
-                anchors(toe[i - 1], vec2(l, 0.0), toe[i], Vector::ZERO)
-            };
-            let builder = revolute(a.anchor1, a.anchor2)
-                .motor_model(MotorModel::ForceBased)
-                .motor_position(
-                    0.0,
-                    real(t.stiffness_nm_per_rad),
-                    real(t.damping_nms_per_rad),
-                );
-            insert(&a, builder.build().into());
-            toe_joint_anchors.push(a);
-        }
-        // The toe tip slides vertically in a slot fixed to the ground, free to rotate.
-        let tip = vec2(f.sole_length_m + t.links as f64 * l, -sink);
-        // Contacts must stay enabled: a joint with contacts disabled also disables contact
-        // between its two bodies, here the last toe link and the ground.
-        let slot = PinSlotJointBuilder::new(vec2(0.0, 1.0))
-            .local_anchor1(tip)
-            .local_anchor2(vec2(l, 0.0))
-            .contacts_enabled(true);
-        let toe_slot = joints.insert(ground, toe[t.links - 1], slot, true);
-
+        let joints = joints::build(&mut sets, scene, &pose, &bodies, plate.sink);
+        let mut bodies_set = sets.bodies;
+        let colliders = sets.colliders;
         // rapier folds the additional mass properties in at the first step; do it now so that
         // masses and centres of mass are right before it (holding torques, COM).
-        let handles: Vec<RigidBodyHandle> = bodies.iter().map(|(h, _)| h).collect();
+        let handles: Vec<RigidBodyHandle> = bodies_set.iter().map(|(h, _)| h).collect();
         for h in handles {
-            bodies[h].recompute_mass_properties_from_colliders(&colliders);
+            bodies_set[h].recompute_mass_properties_from_colliders(&colliders);
         }
         let contact_colliders = std::iter::once(foot)
             .chain(toe.iter().copied())
-            .flat_map(|b| bodies[b].colliders().to_vec())
+            .flat_map(|b| bodies_set[b].colliders().to_vec())
             .collect();
         let world = World {
-            bodies,
+            bodies: bodies_set,
             colliders,
-            impulse_joints: joints,
-            multibody_joints,
+            impulse_joints: sets.joints,
+            multibody_joints: sets.multibody_joints,
             soft_bodies: SoftBodySet::default(),
             islands: IslandManager::new(),
             broad_phase: BroadPhaseBvh::new(),
             narrow_phase: NarrowPhase::new(),
             ccd: CCDSolver::new(),
         };
-        let params = integration_parameters(scene);
+        let s = &scene.subject;
         let generators = TorqueGenerators::new(
             scene.torque_model,
             &s.generators,
@@ -623,13 +410,14 @@ impl Model {
         )
         .with_tendons(scene.tendons.as_ref());
         let max_steps = (scene.integration.end_s / scene.integration.dt_s).ceil() as usize;
+        let (foot, shanks, thighs, upper_body) = (foot, segs.shanks, segs.thighs, segs.upper_body);
         Ok(Model {
             scene: scene.clone(),
             world,
             placement: Placement {
                 handles: Handles {
-                    plate,
-                    plate_collider,
+                    plate: plate.plate,
+                    plate_collider: plate.collider,
                     segments: [foot, shanks, thighs, upper_body]
                         .into_iter()
                         .chain(toe.iter().copied())
@@ -639,22 +427,45 @@ impl Model {
                     thighs,
                     upper_body,
                     toe,
-                    toe_slot,
+                    toe_slot: joints.toe_slot,
                 },
-                main_joint_anchors: Joints {
-                    hip: hip_a,
-                    knee: knee_a,
-                    ankle: ankle_a,
-                },
-                toe_joint_anchors,
+                main_joint_anchors: joints.main,
+                toe_joint_anchors: joints.toe,
                 contact_colliders,
             },
-            params,
+            params: integration_parameters(scene),
             gravity: vec2(0.0, -scene.gravity_m_s2),
             generators,
             total_mass_kg: scene.total_mass_kg(),
-            barbell_local,
+            barbell_local: segs.barbell_local,
             max_steps,
         })
     }
+}
+
+/// The sets a model's world is built into, part by part.
+#[derive(Default)]
+struct Sets {
+    bodies: RigidBodySet,
+    colliders: ColliderSet,
+    joints: ImpulseJointSet,
+    multibody_joints: MultibodyJointSet,
+}
+
+/// A dynamic body at `translation` (shifted by `down`, the plate's sink) and `angle`, with
+/// its centre of mass `com` in its frame, `mass` and `inertia`.
+fn dynamic(
+    translation: DVec2,
+    angle: f64,
+    com: DVec2,
+    mass: f64,
+    inertia: f64,
+    down: DVec2,
+) -> RigidBody {
+    RigidBodyBuilder::dynamic()
+        .translation(from_d(translation + down))
+        .rotation(real(angle))
+        .additional_mass_properties(MassProperties::new(from_d(com), real(mass), real(inertia)))
+        .can_sleep(false)
+        .build()
 }
