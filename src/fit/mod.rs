@@ -115,27 +115,43 @@ impl FitReport {
     }
 }
 
-/// Fits a surface to one joint's points; `path` names the data in errors.
-pub fn fit(path: &Path, points: &[Point], options: &FitOptions) -> Result<FitReport> {
-    let invalid = |field: &str, message: String| Error::Invalid {
+/// An [`Error::Invalid`] about the fit's data at `path`.
+fn invalid(path: &Path, field: &str, message: String) -> Error {
+    Error::Invalid {
         path: path.to_path_buf(),
         field: field.into(),
         message,
-    };
+    }
+}
+
+/// The points a model fits: Model A only the concentric and isometric ones (velocity at or
+/// above `-isometric_tol_rad_s`), Model B all.
+fn used_points(points: &[Point], options: &FitOptions) -> Vec<Point> {
     let tol = options.isometric_tol_rad_s;
-    let used: Vec<Point> = match options.model {
+    match options.model {
         FitModel::A => points
             .iter()
             .filter(|p| p.velocity_rad_s >= -tol)
             .copied()
             .collect(),
         FitModel::B => points.to_vec(),
-    };
+    }
+}
+
+/// The measured isometric optimum (angle, rad; torque, N m) and whether it came from the
+/// data (rather than the options).
+fn measured_optimum(
+    path: &Path,
+    points: &[Point],
+    options: &FitOptions,
+) -> Result<(f64, f64, bool)> {
+    let tol = options.isometric_tol_rad_s;
     let (theta_meas, t0_meas, from_data) = match options.measured_optimum {
         Some((a, t)) => (a, t, false),
         None => {
             let (a, t) = data::measured_optimum(points, tol).ok_or_else(|| {
                 invalid(
+                    path,
                     "points",
                     format!(
                         "no isometric point (|velocity_rad_s| <= {tol}) to take the measured \
@@ -148,6 +164,7 @@ pub fn fit(path: &Path, points: &[Point], options: &FitOptions) -> Result<FitRep
     };
     if !(t0_meas.is_finite() && t0_meas > 0.0 && theta_meas.is_finite()) {
         return Err(invalid(
+            path,
             "points",
             format!(
                 "the measured isometric optimum must be finite with a positive torque, got \
@@ -155,10 +172,22 @@ pub fn fit(path: &Path, points: &[Point], options: &FitOptions) -> Result<FitRep
             ),
         ));
     }
+    Ok((theta_meas, t0_meas, from_data))
+}
+
+/// The model's parameters with their default bounds around the measured optimum, then the
+/// options' bounds and fixed values.
+fn parameters(
+    path: &Path,
+    options: &FitOptions,
+    theta_meas: f64,
+    t0_meas: f64,
+) -> Result<Vec<Param>> {
     let mut params = params::default_bounds(options.model, options.joint, theta_meas, t0_meas);
     let find = |params: &mut Vec<Param>, name: &str| -> Result<usize> {
         params.iter().position(|p| p.name == name).ok_or_else(|| {
             invalid(
+                path,
                 "parameters",
                 format!(
                     "no parameter `{name}` in Model {:?}; they are {}",
@@ -172,6 +201,7 @@ pub fn fit(path: &Path, points: &[Point], options: &FitOptions) -> Result<FitRep
         let i = find(&mut params, name)?;
         if !(lo.is_finite() && hi.is_finite() && lo < hi) {
             return Err(invalid(
+                path,
                 "parameters",
                 format!("bounds of `{name}` must be finite with lo < hi, got {lo}..{hi}"),
             ));
@@ -183,12 +213,21 @@ pub fn fit(path: &Path, points: &[Point], options: &FitOptions) -> Result<FitRep
         let i = find(&mut params, name)?;
         if !v.is_finite() {
             return Err(invalid(
+                path,
                 "parameters",
                 format!("`{name}` = {v} is not finite"),
             ));
         }
         params[i].fixed = Some(*v);
     }
+    Ok(params)
+}
+
+/// Fits a surface to one joint's points; `path` names the data in errors.
+pub fn fit(path: &Path, points: &[Point], options: &FitOptions) -> Result<FitReport> {
+    let used = used_points(points, options);
+    let (theta_meas, t0_meas, from_data) = measured_optimum(path, points, options)?;
+    let params = parameters(path, options, theta_meas, t0_meas)?;
     let free: Vec<usize> = (0..params.len())
         .filter(|&i| params[i].fixed.is_none())
         .collect();
@@ -199,6 +238,7 @@ pub fn fit(path: &Path, points: &[Point], options: &FitOptions) -> Result<FitRep
             FitModel::B => "points",
         };
         return Err(invalid(
+            path,
             "points",
             format!(
                 "{} {which}, but Model {:?} needs more points than its {f} fitted parameters",
@@ -207,7 +247,31 @@ pub fn fit(path: &Path, points: &[Point], options: &FitOptions) -> Result<FitRep
             ),
         ));
     }
-    let weights = data::velocity_weights(&used, options.velocity_weights);
+    let methods = run_methods(&used, &params, &free, options);
+    let best = (0..methods.len())
+        .min_by(|&a, &b| methods[a].stats.cost.total_cmp(&methods[b].stats.cost))
+        .unwrap_or(0);
+    Ok(FitReport {
+        options: options.clone(),
+        params,
+        points: used,
+        measured_optimum: (theta_meas, t0_meas, from_data),
+        methods,
+        best,
+    })
+}
+
+/// Runs the model's fitting methods over the free parameters (`free`, indices into `params`,
+/// searched in the unit cube of their bounds): Model B simulated annealing then CMA-ES, Model
+/// A Levenberg-Marquardt, or only an evaluation when every parameter is fixed.
+fn run_methods(
+    used: &[Point],
+    params: &[Param],
+    free: &[usize],
+    options: &FitOptions,
+) -> Vec<MethodResult> {
+    let f = free.len();
+    let weights = data::velocity_weights(used, options.velocity_weights);
     let settings = options.settings;
     let full = |u: &[f64]| -> Vec<f64> {
         let mut x: Vec<f64> = params
@@ -224,13 +288,13 @@ pub fn fit(path: &Path, points: &[Point], options: &FitOptions) -> Result<FitRep
     };
     let cost = |u: &[f64]| {
         let x = full(u);
-        cost::weighted_cost(&used, &weights, f, settings.cost_form, |p| surface(&x, p))
+        cost::weighted_cost(used, &weights, f, settings.cost_form, |p| surface(&x, p))
     };
     let mut rng = ChaCha8Rng::seed_from_u64(options.seed);
     let mut methods = Vec::new();
     let mut finish = |method, u: Vec<f64>, c: f64, evaluations| {
         let x = full(&u);
-        let stats = cost::stats(&used, &weights, c, |p| surface(&x, p));
+        let stats = cost::stats(used, &weights, c, |p| surface(&x, p));
         methods.push(MethodResult {
             method,
             x,
@@ -259,7 +323,7 @@ pub fn fit(path: &Path, points: &[Point], options: &FitOptions) -> Result<FitRep
             let sw: Vec<f64> = weights.iter().map(|w| w.sqrt()).collect();
             let residuals = |u: &[f64], out: &mut [f64]| {
                 let x = full(u);
-                for ((o, p), w) in out.iter_mut().zip(&used).zip(&sw) {
+                for ((o, p), w) in out.iter_mut().zip(used).zip(&sw) {
                     *o = w * (surface(&x, p) - p.torque_nm);
                 }
             };
@@ -267,17 +331,7 @@ pub fn fit(path: &Path, points: &[Point], options: &FitOptions) -> Result<FitRep
             finish("levenberg-marquardt", u, rms, n);
         }
     }
-    let best = (0..methods.len())
-        .min_by(|&a, &b| methods[a].stats.cost.total_cmp(&methods[b].stats.cost))
-        .unwrap_or(0);
-    Ok(FitReport {
-        options: options.clone(),
-        params,
-        points: used,
-        measured_optimum: (theta_meas, t0_meas, from_data),
-        methods,
-        best,
-    })
+    methods
 }
 
 /// `name=value` pairs separated by commas or given one per item (`k2=0.17`), for the command

@@ -180,111 +180,25 @@ pub fn run(
             "the step and the resolution must be positive numbers of kg".into(),
         ));
     }
-    let mut lifted: Vec<(Attempt, RolloutResult)> = Vec::new();
-    let mut failed: Vec<Attempt> = Vec::new();
-    let mut messages = Vec::new();
-    let mut interrupted = false;
-    let try_load = |load: f64,
-                    lifted: &mut Vec<(Attempt, RolloutResult)>,
-                    failed: &mut Vec<Attempt>|
-     -> Result<Option<bool>> {
-        // Warm start: the heaviest lift so far, else the failed attempt closest to standing.
-        let warm = lifted
-            .iter()
-            .map(|(a, _)| a)
-            .max_by(|a, b| a.load_kg.total_cmp(&b.load_kg))
-            .or_else(|| {
-                failed
-                    .iter()
-                    .filter(|a| !a.interrupted)
-                    .min_by(|a, b| a.best_score.total_cmp(&b.best_score))
-            })
-            .map(|a| a.timings.clone());
-        let (a, r) = attempt(scene, load, o, warm.as_ref(), &|n, best| {
-            progress(load, n, best)
-        })?;
-        if a.interrupted {
-            failed.push(a);
-            return Ok(None);
-        }
-        let ok = a.lifted;
-        if ok {
-            lifted.push((a, r));
-        } else {
-            failed.push(a);
-        }
-        Ok(Some(ok))
+    let mut b = Bracket {
+        scene,
+        o,
+        progress,
+        lifted: Vec::new(),
+        failed: Vec::new(),
+        messages: Vec::new(),
+        lo: None,
+        hi: None,
     };
-    let round = |x: f64| (x / o.resolution_kg).round() * o.resolution_kg;
-    let (mut lo, mut hi): (Option<f64>, Option<f64>) = (None, None);
-    'bracket: {
-        let Some(first) = try_load(o.start_kg, &mut lifted, &mut failed)? else {
-            interrupted = true;
-            break 'bracket;
-        };
-        if first {
-            lo = Some(o.start_kg);
-            loop {
-                let next = round(lo.unwrap_or(0.0) + o.step_kg);
-                if next > o.max_kg {
-                    messages.push(format!(
-                        "lifted {} kg; the next step exceeds the heaviest load tried ({} kg)",
-                        lo.unwrap_or(0.0),
-                        o.max_kg
-                    ));
-                    break 'bracket;
-                }
-                match try_load(next, &mut lifted, &mut failed)? {
-                    None => {
-                        interrupted = true;
-                        break 'bracket;
-                    }
-                    Some(true) => lo = Some(next),
-                    Some(false) => {
-                        hi = Some(next);
-                        break;
-                    }
-                }
-            }
-        } else {
-            hi = Some(o.start_kg);
-            loop {
-                let h = hi.unwrap_or(0.0);
-                if h <= 0.0 {
-                    messages.push("even 0 kg was not lifted".into());
-                    break 'bracket;
-                }
-                let next = round((h - o.step_kg).max(0.0));
-                match try_load(next, &mut lifted, &mut failed)? {
-                    None => {
-                        interrupted = true;
-                        break 'bracket;
-                    }
-                    Some(true) => {
-                        lo = Some(next);
-                        break;
-                    }
-                    Some(false) => hi = Some(next),
-                }
-            }
-        }
-        // Bisection between the lifted `lo` and the failed `hi`.
-        while let (Some(l), Some(h)) = (lo, hi) {
-            let steps = ((h - l) / o.resolution_kg).round() as i64;
-            if steps <= 1 {
-                break;
-            }
-            let mid = l + (steps / 2) as f64 * o.resolution_kg;
-            match try_load(mid, &mut lifted, &mut failed)? {
-                None => {
-                    interrupted = true;
-                    break;
-                }
-                Some(true) => lo = Some(mid),
-                Some(false) => hi = Some(mid),
-            }
-        }
-    }
+    let interrupted = b.run()?.is_none();
+    let Bracket {
+        lifted,
+        failed,
+        messages,
+        lo,
+        hi,
+        ..
+    } = b;
     let best = lifted
         .iter()
         .filter(|(a, _)| Some(a.load_kg) == lo)
@@ -307,4 +221,135 @@ pub fn run(
         failed,
     };
     Ok((report, best.map(|(_, r)| r)))
+}
+
+/// The load bracket of [`run`]: the attempts so far, and the heaviest load lifted (`lo`) and
+/// the lightest failed (`hi`).
+struct Bracket<'a> {
+    scene: &'a Scene,
+    o: &'a OneRepMaxOptions,
+    progress: &'a (dyn Fn(f64, usize, f64) + Sync),
+    lifted: Vec<(Attempt, RolloutResult)>,
+    failed: Vec<Attempt>,
+    messages: Vec<String>,
+    lo: Option<f64>,
+    hi: Option<f64>,
+}
+
+impl Bracket<'_> {
+    fn round(&self, x: f64) -> f64 {
+        (x / self.o.resolution_kg).round() * self.o.resolution_kg
+    }
+
+    /// One load's attempt: `Some(lifted)`, or `None` when its search was interrupted.
+    fn try_load(&mut self, load: f64) -> Result<Option<bool>> {
+        // Warm start: the heaviest lift so far, else the failed attempt closest to standing.
+        let warm = (self.lifted.iter())
+            .map(|(a, _)| a)
+            .max_by(|a, b| a.load_kg.total_cmp(&b.load_kg))
+            .or_else(|| {
+                (self.failed.iter())
+                    .filter(|a| !a.interrupted)
+                    .min_by(|a, b| a.best_score.total_cmp(&b.best_score))
+            })
+            .map(|a| a.timings.clone());
+        let progress = self.progress;
+        let (a, r) = attempt(self.scene, load, self.o, warm.as_ref(), &|n, best| {
+            progress(load, n, best)
+        })?;
+        if a.interrupted {
+            self.failed.push(a);
+            return Ok(None);
+        }
+        let ok = a.lifted;
+        if ok {
+            self.lifted.push((a, r));
+        } else {
+            self.failed.push(a);
+        }
+        Ok(Some(ok))
+    }
+
+    /// Brackets the load from the start load, then bisects the bracket. `None` when a search
+    /// was interrupted.
+    fn run(&mut self) -> Result<Option<()>> {
+        let Some(first) = self.try_load(self.o.start_kg)? else {
+            return Ok(None);
+        };
+        let bracketed = if first {
+            self.lo = Some(self.o.start_kg);
+            self.up()?
+        } else {
+            self.hi = Some(self.o.start_kg);
+            self.down()?
+        };
+        match bracketed {
+            None => Ok(None),
+            Some(false) => Ok(Some(())),
+            Some(true) => self.bisect(),
+        }
+    }
+
+    /// Steps up from a lift until a load fails: `Some(true)` once bracketed, `Some(false)`
+    /// when the next step exceeds the heaviest load tried, `None` when interrupted.
+    fn up(&mut self) -> Result<Option<bool>> {
+        loop {
+            let next = self.round(self.lo.unwrap_or(0.0) + self.o.step_kg);
+            if next > self.o.max_kg {
+                self.messages.push(format!(
+                    "lifted {} kg; the next step exceeds the heaviest load tried ({} kg)",
+                    self.lo.unwrap_or(0.0),
+                    self.o.max_kg
+                ));
+                return Ok(Some(false));
+            }
+            match self.try_load(next)? {
+                None => return Ok(None),
+                Some(true) => self.lo = Some(next),
+                Some(false) => {
+                    self.hi = Some(next);
+                    return Ok(Some(true));
+                }
+            }
+        }
+    }
+
+    /// Steps down from a failure until a load is lifted: `Some(true)` once bracketed,
+    /// `Some(false)` when even 0 kg failed, `None` when interrupted.
+    fn down(&mut self) -> Result<Option<bool>> {
+        loop {
+            let h = self.hi.unwrap_or(0.0);
+            if h <= 0.0 {
+                self.messages.push("even 0 kg was not lifted".into());
+                return Ok(Some(false));
+            }
+            let next = self.round((h - self.o.step_kg).max(0.0));
+            match self.try_load(next)? {
+                None => return Ok(None),
+                Some(true) => {
+                    self.lo = Some(next);
+                    return Ok(Some(true));
+                }
+                Some(false) => self.hi = Some(next),
+            }
+        }
+    }
+
+    /// Bisection between the lifted `lo` and the failed `hi`, down to the resolution. `None`
+    /// when interrupted.
+    fn bisect(&mut self) -> Result<Option<()>> {
+        while let (Some(l), Some(h)) = (self.lo, self.hi) {
+            let steps = ((h - l) / self.o.resolution_kg).round() as i64;
+            if steps <= 1 {
+                break;
+            }
+            let mid = l + (steps / 2) as f64 * self.o.resolution_kg;
+            match self.try_load(mid)? {
+                None => return Ok(None),
+                Some(true) => self.lo = Some(mid),
+                Some(false) => self.hi = Some(mid),
+            }
+        }
+        Ok(Some(()))
+    }
 }

@@ -193,8 +193,20 @@ pub(super) fn validate_outline(f: &Foot) -> std::result::Result<(), Invalid> {
 /// +-40 deg (docs/model.md §8.7).
 pub const ANKLE_LIMIT_RAD: f64 = 40.0 * std::f64::consts::PI / 180.0;
 
-/// Checks a scene's condition values; the error is (dotted field path, message).
+/// Checks a scene's condition values; the error is (dotted field path, message). The parts
+/// are checked in order, so the first field that fails is the one reported.
 pub fn validate(s: &Scene) -> std::result::Result<(), Invalid> {
+    posture_and_timing(s)?;
+    contact(s)?;
+    events(s)?;
+    integration(s)?;
+    bounds(s)?;
+    match_and_targets(s)?;
+    Ok(())
+}
+
+/// The barbell, the start posture, the activation timings and the hold.
+fn posture_and_timing(s: &Scene) -> std::result::Result<(), Invalid> {
     use std::f64::consts::PI;
     if let Some(b) = &s.barbell {
         finite_positive("barbell.mass_kg", b.mass_kg)?;
@@ -228,6 +240,11 @@ pub fn validate(s: &Scene) -> std::result::Result<(), Invalid> {
         )?;
     }
     in_range("hold_s", s.hold_s, 0.0, 10.0)?;
+    Ok(())
+}
+
+/// The contact settings, and the scene's choice among them.
+fn contact(s: &Scene) -> std::result::Result<(), Invalid> {
     if s.contact_settings.is_empty() {
         return Err(("contact_settings".into(), "defines no setting".into()));
     }
@@ -276,6 +293,11 @@ pub fn validate(s: &Scene) -> std::result::Result<(), Invalid> {
             ),
         ));
     }
+    Ok(())
+}
+
+/// Friction, the toe-off detection, the flight limits and gravity.
+fn events(s: &Scene) -> std::result::Result<(), Invalid> {
     in_range("friction", s.friction, 0.0, 10.0)?;
     finite_positive("toe_off_threshold_n", s.toe_off_threshold_n)?;
     in_range("toe_off_confirm_s", s.toe_off_confirm_s, 0.0, 0.1)?;
@@ -291,6 +313,11 @@ pub fn validate(s: &Scene) -> std::result::Result<(), Invalid> {
         0.0,
         1e5,
     )?;
+    Ok(())
+}
+
+/// The integration settings, and the number of steps they make.
+fn integration(s: &Scene) -> std::result::Result<(), Invalid> {
     finite_positive("gravity_m_s2", s.gravity_m_s2)?;
     let i = &s.integration;
     finite_positive("integration.dt_s", i.dt_s)?;
@@ -335,6 +362,11 @@ pub fn validate(s: &Scene) -> std::result::Result<(), Invalid> {
             ),
         ));
     }
+    Ok(())
+}
+
+/// The search and optimisation bounds.
+fn bounds(s: &Scene) -> std::result::Result<(), Invalid> {
     for (which, b) in [
         ("search_bounds", &s.search_bounds),
         ("optimize_bounds", &s.optimize_bounds),
@@ -351,6 +383,11 @@ pub fn validate(s: &Scene) -> std::result::Result<(), Invalid> {
             in_range(&field, hi, lo, 10.0)?;
         }
     }
+    Ok(())
+}
+
+/// The match scales and the measured targets.
+fn match_and_targets(s: &Scene) -> std::result::Result<(), Invalid> {
     let m = &s.match_scales;
     finite_positive("match_scales.peak_grf_n", m.peak_grf_n)?;
     finite_positive("match_scales.peak_grf_time_s", m.peak_grf_time_s)?;

@@ -171,6 +171,169 @@ fn walk_seed(seed: u64, var: usize, dir: f64, k: usize) -> u64 {
     seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ ((var as u64) << 40) ^ (d << 32) ^ k as u64
 }
 
+/// One walk of a variable from its best value in one direction: what it reads, and the
+/// lowest score and the evaluations it has counted so far.
+struct Walker<'a> {
+    scene: &'a Scene,
+    vars: &'a [Variable],
+    goal: &'a Goal,
+    best_x: &'a [f64],
+    level: f64,
+    /// The variable walked.
+    i: usize,
+    /// -1 or +1.
+    dir: f64,
+    o: &'a ProfileOptions,
+    /// How far the walk may go: the span, or the variable's bound.
+    limit: f64,
+    evaluations: usize,
+    lowest: Option<(f64, Vec<f64>)>,
+}
+
+impl Walker<'_> {
+    /// The value `k` resolutions from the best, clamped to the limit.
+    fn value_at(&self, k: usize) -> f64 {
+        let v = &self.vars[self.i];
+        let x = snap(v, self.best_x[self.i] + self.dir * k as f64 * v.resolution);
+        if self.dir < 0.0 {
+            x.max(self.limit)
+        } else {
+            x.min(self.limit)
+        }
+    }
+
+    fn note(&mut self, s: f64, p: &[f64]) {
+        if self.lowest.as_ref().is_none_or(|l| s < l.0) {
+            self.lowest = Some((s, p.to_vec()));
+        }
+    }
+
+    /// Others fixed: one resolution at a time until the score leaves the level or the limit
+    /// is reached. Returns the last value inside, and whether the walk stayed open.
+    fn fixed(&mut self) -> (f64, bool) {
+        let (i, best) = (self.i, self.best_x[self.i]);
+        let (mut fixed_end, mut fixed_open) = (best, true);
+        let mut k = 1;
+        loop {
+            let x = self.value_at(k);
+            if x == fixed_end {
+                break; // reached the limit
+            }
+            let mut p = self.best_x.to_vec();
+            p[i] = x;
+            self.evaluations += 1;
+            let s = score(self.scene, self.vars, self.goal, &p);
+            self.note(s, &p);
+            if s > self.level {
+                fixed_open = false;
+                break;
+            }
+            fixed_end = x;
+            k += 1;
+        }
+        (fixed_end, fixed_open)
+    }
+
+    /// The profile value at `x` (`k` resolutions out): the best of an inner search over the
+    /// other variables (`others`) started from the previous optimum `warm`, and of the best
+    /// point's others; with the point that has it.
+    fn inner(
+        &mut self,
+        others: &[Variable],
+        x: f64,
+        k: usize,
+        warm: &[f64],
+    ) -> Result<(f64, Vec<f64>)> {
+        let (scene, vars, goal, i) = (self.scene, self.vars, self.goal, self.i);
+        let mut at_best = self.best_x.to_vec();
+        at_best[i] = x;
+        let mut at_warm = warm.to_vec();
+        at_warm[i] = x;
+        let base = apply(scene, vars, &at_warm);
+        let options = SearchOptions {
+            method: Method::Cmaes {
+                population: None,
+                sigma: 0.05,
+            },
+            seed: walk_seed(self.o.seed, i, self.dir, k),
+            budget: self.o.inner_budget.max(1),
+            threads: 1,
+            checkpoint: None,
+            resume: None,
+            stop_after: None,
+        };
+        let r = search(&base, others, goal, &options, &|_, _| {})?;
+        self.evaluations += r.evaluations + 2;
+        let mut best_point = at_warm.clone();
+        let mut value = score(scene, vars, goal, &at_warm);
+        let b = score(scene, vars, goal, &at_best);
+        if b < value {
+            value = b;
+            best_point = at_best;
+        }
+        if r.best_score < value {
+            value = r.best_score;
+            let mut rest = r.best_x.iter();
+            best_point = (self.best_x.iter())
+                .enumerate()
+                .map(|(j, b)| if j == i { x } else { *rest.next().unwrap_or(b) })
+                .collect();
+        }
+        self.note(value, &best_point);
+        Ok((value, best_point))
+    }
+
+    /// Others re-optimised: `step` resolutions at a time from the fixed walk's end (its values
+    /// are inside the profile too: the profile is never worse), then the edge bisected down to
+    /// one resolution. Returns the last value inside, and whether the walk stayed open.
+    fn reoptimised(&mut self, fixed_end: f64) -> Result<(f64, bool)> {
+        let (i, best) = (self.i, self.best_x[self.i]);
+        let v = &self.vars[i];
+        let others: Vec<Variable> = (self.vars.iter())
+            .enumerate()
+            .filter(|&(j, _)| j != i)
+            .map(|(_, w)| w.clone())
+            .collect();
+        let mut warm: Vec<f64> = self.best_x.to_vec();
+        let step = self.o.step.max(1) as usize;
+        let (mut inside_k, mut profile_open) = (
+            ((fixed_end - best) / (self.dir * v.resolution)).round() as usize,
+            true,
+        );
+        let mut outside_k = None;
+        let mut k = inside_k + step;
+        loop {
+            let x = self.value_at(k);
+            if x == self.value_at(inside_k) {
+                break; // the limit
+            }
+            let (value, point) = self.inner(&others, x, k, &warm)?;
+            if value > self.level {
+                outside_k = Some(k);
+                profile_open = false;
+                break;
+            }
+            warm = point;
+            inside_k = k;
+            k += step;
+        }
+        // Bisect the edge down to one resolution.
+        if let Some(mut out) = outside_k {
+            while out - inside_k > 1 {
+                let mid = (out + inside_k) / 2;
+                let (value, point) = self.inner(&others, self.value_at(mid), mid, &warm)?;
+                if value > self.level {
+                    out = mid;
+                } else {
+                    warm = point;
+                    inside_k = mid;
+                }
+            }
+        }
+        Ok((self.value_at(inside_k), profile_open))
+    }
+}
+
 /// Walks variable `i` from its best value in direction `dir` (-1 or +1) until the score
 /// leaves `level`: first with the others fixed (one resolution at a time), then with the
 /// others re-optimised (`step` resolutions at a time, the edge bisected).
@@ -193,131 +356,27 @@ fn walk(
         (None, true) => v.lo,
         (None, false) => v.hi,
     };
-    let value_at = |k: usize| {
-        let x = snap(v, best + dir * k as f64 * v.resolution);
-        if dir < 0.0 {
-            x.max(limit)
-        } else {
-            x.min(limit)
-        }
+    let mut w = Walker {
+        scene,
+        vars,
+        goal,
+        best_x,
+        level,
+        i,
+        dir,
+        o,
+        limit,
+        evaluations: 0,
+        lowest: None,
     };
-    let mut evaluations = 0usize;
-    let mut lowest: Option<(f64, Vec<f64>)> = None;
-    let mut note = |s: f64, p: &[f64]| {
-        if lowest.as_ref().is_none_or(|l| s < l.0) {
-            lowest = Some((s, p.to_vec()));
-        }
-    };
-    // Others fixed: one resolution at a time.
-    let (mut fixed_end, mut fixed_open) = (best, true);
-    let mut k = 1;
-    loop {
-        let x = value_at(k);
-        if x == fixed_end {
-            break; // reached the limit
-        }
-        let mut p = best_x.to_vec();
-        p[i] = x;
-        evaluations += 1;
-        let s = score(scene, vars, goal, &p);
-        note(s, &p);
-        if s > level {
-            fixed_open = false;
-            break;
-        }
-        fixed_end = x;
-        k += 1;
-    }
-    // Others re-optimised: the profile value at x is the best of an inner search over the
-    // other variables started from the previous optimum, and of the best point's others.
-    let others: Vec<Variable> = vars
-        .iter()
-        .enumerate()
-        .filter(|&(j, _)| j != i)
-        .map(|(_, w)| w.clone())
-        .collect();
-    let mut warm: Vec<f64> = best_x.to_vec();
-    let mut inner = |x: f64, k: usize, warm: &[f64]| -> Result<(f64, Vec<f64>)> {
-        let mut at_best = best_x.to_vec();
-        at_best[i] = x;
-        let mut at_warm = warm.to_vec();
-        at_warm[i] = x;
-        let base = apply(scene, vars, &at_warm);
-        let options = SearchOptions {
-            method: Method::Cmaes {
-                population: None,
-                sigma: 0.05,
-            },
-            seed: walk_seed(o.seed, i, dir, k),
-            budget: o.inner_budget.max(1),
-            threads: 1,
-            checkpoint: None,
-            resume: None,
-            stop_after: None,
-        };
-        let r = search(&base, &others, goal, &options, &|_, _| {})?;
-        evaluations += r.evaluations + 2;
-        let mut best_point = at_warm.clone();
-        let mut value = score(scene, vars, goal, &at_warm);
-        let b = score(scene, vars, goal, &at_best);
-        if b < value {
-            value = b;
-            best_point = at_best;
-        }
-        if r.best_score < value {
-            value = r.best_score;
-            let mut rest = r.best_x.iter();
-            best_point = best_x
-                .iter()
-                .enumerate()
-                .map(|(j, b)| if j == i { x } else { *rest.next().unwrap_or(b) })
-                .collect();
-        }
-        note(value, &best_point);
-        Ok((value, best_point))
-    };
-    let step = o.step.max(1) as usize;
-    // The fixed walk's values are inside the profile too (the profile is never worse).
-    let (mut inside_k, mut profile_open) = (
-        ((fixed_end - best) / (dir * v.resolution)).round() as usize,
-        true,
-    );
-    let mut outside_k = None;
-    let mut k = inside_k + step;
-    loop {
-        let x = value_at(k);
-        if x == value_at(inside_k) {
-            break; // the limit
-        }
-        let (value, point) = inner(x, k, &warm)?;
-        if value > level {
-            outside_k = Some(k);
-            profile_open = false;
-            break;
-        }
-        warm = point;
-        inside_k = k;
-        k += step;
-    }
-    // Bisect the edge down to one resolution.
-    if let Some(mut out) = outside_k {
-        while out - inside_k > 1 {
-            let mid = (out + inside_k) / 2;
-            let (value, point) = inner(value_at(mid), mid, &warm)?;
-            if value > level {
-                out = mid;
-            } else {
-                warm = point;
-                inside_k = mid;
-            }
-        }
-    }
+    let (fixed_end, fixed_open) = w.fixed();
+    let (profile_end, profile_open) = w.reoptimised(fixed_end)?;
     Ok(Walk {
-        lowest,
+        lowest: w.lowest,
         fixed_end,
         fixed_open,
-        profile_end: value_at(inside_k),
+        profile_end,
         profile_open,
-        evaluations,
+        evaluations: w.evaluations,
     })
 }
