@@ -82,8 +82,10 @@ fn the_controller_sees_the_squat_jumps_phases_in_order() {
     let r = Rollout::new(&model, RolloutOptions::default()).run_with(&mut watch);
     let phases: Vec<Phase> = seen.iter().map(|(p, _)| *p).collect();
     assert_eq!(phases, [Phase::Hold, Phase::PushOff, Phase::Flight]);
-    // The push-off starts with the first step after the hold; the flight with the step after
-    // the toe-off row is confirmed.
-    assert!((seen[1].1 - sc.hold_s).abs() < 0.5 * sc.integration.dt_s);
-    assert!(seen[2].1 > r.record[r.toe_off.unwrap()].t);
+    // The push-off starts with the first step that starts at or after the end of the hold;
+    // the flight with the step after toe-off is confirmed (at the toe-off row at the
+    // earliest, with no confirmation window).
+    let (push_off, dt) = (seen[1].1, sc.integration.dt_s);
+    assert!(push_off >= sc.hold_s - 1e-12 && push_off < sc.hold_s + dt);
+    assert!(seen[2].1 >= r.record[r.toe_off.unwrap()].t);
 }

@@ -3,9 +3,9 @@
 //! protocol for the events (toe-off, landing, standing) and failures (no take-off, fall,
 //! divergence) of docs/model.md §8.
 //!
-//! A rollout's parts: its [`State`] (what changes from step to step, and what a hold snapshot
-//! or a batch clones), its protocol's [`Detectors`], its [`Record`], and its scratch (the
-//! physics pipeline).
+//! A rollout's parts: its state (`State`: what changes from step to step, and what a hold
+//! snapshot or a batch clones), its protocol's detectors (`Detectors`), its record (`Record`)
+//! and its scratch (the physics pipeline).
 //!
 //! The per-step path ([`Rollout::step`]) allocates nothing: the record is preallocated and
 //! everything else lives on the stack. The record is sized to what the rollout can need
