@@ -44,6 +44,17 @@ pub enum Error {
         /// What is wrong with it.
         message: String,
     },
+    /// A scene given by a bare name that is neither a file nor a shipped scene.
+    #[error("{path}: {source}; nor is it the name of a shipped scene ({shipped})")]
+    UnknownScene {
+        /// The name as given.
+        path: PathBuf,
+        /// The operating system's reason the file could not be read.
+        #[source]
+        source: std::io::Error,
+        /// The shipped scenes' names, comma-separated.
+        shipped: String,
+    },
     /// An output could not be produced.
     #[error("{0}")]
     Output(String),

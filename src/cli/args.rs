@@ -1,6 +1,15 @@
-//! The command-line arguments: the commands and their options (clap).
+//! The command-line arguments: the commands, and the options several of them share (clap).
+//! Each command's own options live beside it, in `cli/<command>.rs`.
 
-use crate::*;
+use std::path::{Path, PathBuf};
+
+use clap::{Parser, Subcommand, ValueEnum};
+
+use squatjump::scene::TorqueModel;
+use squatjump::{search, Override, StopAt};
+
+use super::{bench, compare, compare_models, fit, loads, one_rep_max, profile, run};
+use super::{search as search_cli, sweep};
 
 #[derive(Parser)]
 #[command(
@@ -19,11 +28,36 @@ pub(crate) enum ModelArg {
     B,
 }
 
-/// Changes to the scene without editing it.
+/// A scene and the changes to it.
 #[derive(clap::Args)]
 pub(crate) struct SceneArgs {
-    /// The scene file (RON).
+    /// The scene file (RON), or the name of a shipped scene (sj_bw, sj_bw_model_a, sj_25kg,
+    /// sj_50kg) when no such file exists.
     pub(crate) scene: PathBuf,
+    #[command(flatten)]
+    pub(crate) changes: OverrideArgs,
+}
+
+impl SceneArgs {
+    /// The overrides of the flags.
+    pub(crate) fn overrides(&self) -> Vec<Override> {
+        self.changes.overrides()
+    }
+
+    /// The scene, loaded with the flags' overrides.
+    pub(crate) fn load(&self) -> squatjump::Result<squatjump::Scene> {
+        load(&self.scene, &self.overrides())
+    }
+}
+
+/// A scene file, or a shipped scene by name, with overrides.
+pub(crate) fn load(scene: &Path, overrides: &[Override]) -> squatjump::Result<squatjump::Scene> {
+    squatjump::load_scene(scene, overrides)
+}
+
+/// Changes to the scene without editing it.
+#[derive(clap::Args)]
+pub(crate) struct OverrideArgs {
     /// Use this subject file instead of the scene's subject (e.g. one built by
     /// `squatjump subject`, or scenes/subject_athlete_toe_deg.ron, the toe read in N m/deg, with
     /// `--dt 0.00015`).
@@ -47,7 +81,8 @@ pub(crate) struct SceneArgs {
     pub(crate) set: Vec<String>,
 }
 
-impl SceneArgs {
+impl OverrideArgs {
+    /// The overrides, in the order they apply.
     pub(crate) fn overrides(&self) -> Vec<Override> {
         let mut o = Vec::new();
         // The time step first: a stiffer subject may need the smaller step to be valid.
@@ -200,6 +235,26 @@ pub(crate) struct ProfileArgs {
     pub(crate) profile_span_ms: Option<f64>,
 }
 
+impl Until {
+    /// Where the rollout stops.
+    pub(crate) fn stop(self) -> StopAt {
+        match self {
+            Until::ToeOff => StopAt::ToeOff,
+            Until::Landing => StopAt::Landing,
+            Until::End => StopAt::End,
+        }
+    }
+
+    /// The name, as the flag spells it.
+    pub(crate) fn name(self) -> &'static str {
+        match self {
+            Until::ToeOff => "toe-off",
+            Until::Landing => "landing",
+            Until::End => "end",
+        }
+    }
+}
+
 impl ProfileArgs {
     pub(crate) fn options(&self, seed: u64, threads: usize) -> search::ProfileOptions {
         search::ProfileOptions {
@@ -219,179 +274,46 @@ pub(crate) enum Command {
     /// Match each condition with Model B, Model B with tendons, and Model B with tendons and
     /// a falling activation (docs/model.md §18), same method, budget and seed, and print one
     /// table of the best runs beside the athlete's values.
-    CompareModels(super::compare_models::CompareModelsArgs),
+    CompareModels(compare_models::CompareModelsArgs),
     /// Find the activation timings whose toe-off matches the measured one (docs/model.md §10).
-    Match {
-        #[command(flatten)]
-        search: SearchArgs,
-        /// Quantities to score (default: the scene's `match_score`): hip_angle,
-        /// knee_angle, ankle_angle, hip_vy, com_vy, barbell_vy (at toe-off), and the push-off
-        /// terms peak_grf, peak_grf_time (time of the peak before toe-off) and
-        /// propulsive_time, each scaled by the scene's `match_scales`.
-        #[arg(long, value_delimiter = ',')]
-        score: Vec<String>,
-    },
+    Match(search_cli::MatchArgs),
     /// Find the activation timings that maximise the jump height (docs/model.md §11).
-    Optimize {
-        #[command(flatten)]
-        search: SearchArgs,
-        /// Also search the three initial activation levels (0.001 to 1).
-        #[arg(long)]
-        initial_activation: bool,
-    },
+    Optimize(search_cli::OptimizeArgs),
     /// Optimise the jump height at each extra load and fit H = b0 + b1 * load (docs/model.md
     /// §12): the load at which the model can no longer leave the ground. The search flags are
     /// those of `optimize`, per load (each load's seed derives from --seed and the load);
     /// loads run in parallel. --checkpoint and --resume name a DIRECTORY holding one
     /// checkpoint per load.
-    Loads {
-        #[command(flatten)]
-        search: SearchArgs,
-        /// Extra loads, kg, comma-separated (0: no barbell; mass and inertia from
-        /// docs/model.md §4 and §15).
-        #[arg(
-            long,
-            value_delimiter = ',',
-            default_value = "0,10,15,20,25,30,35,40,45,50,55"
-        )]
-        loads: Vec<f64>,
-    },
+    Loads(loads::LoadsArgs),
     /// The heaviest extra load the model lifts from the scene's start posture to standing
     /// with no flight phase (docs/model.md §13; half-squat one-repetition maximum). Each load's
     /// timings are searched (the search flags, per load; each load's seed derives from --seed
     /// and the load); the load is bracketed in --step-kg steps from --start-kg, then bisected
     /// to --resolution-kg. --checkpoint and --resume name a DIRECTORY holding one checkpoint
     /// per load; --write-scene writes the scene of the heaviest lift.
-    OneRepMax {
-        #[command(flatten)]
-        search: SearchArgs,
-        /// Standing: hip and knee within this many degrees of 180 deg.
-        #[arg(long, default_value_t = 5.0)]
-        angle_tol_deg: f64,
-        /// Standing: the barbell (the hip without one) at most this far below its height in
-        /// upright standing (hip = knee = 180 deg, ankle 0, sole flat), m.
-        #[arg(long, default_value_t = 0.02)]
-        height_tol_m: f64,
-        /// Bounds of the lift's ramp times, s (LO,HI; they replace the scene's
-        /// `search_bounds`: a lift may activate more slowly than a jump).
-        #[arg(long, value_delimiter = ',', num_args = 2, default_values_t = [0.09, 1.5])]
-        lift_ramp_s: Vec<f64>,
-        /// Bounds of the lift's knee and ankle onsets, s (LO,HI).
-        #[arg(long, value_delimiter = ',', num_args = 2, default_values_t = [0.0, 0.8])]
-        lift_onset_s: Vec<f64>,
-        /// First load tried, kg.
-        #[arg(long, default_value_t = 100.0)]
-        start_kg: f64,
-        /// Bracketing step, kg.
-        #[arg(long, default_value_t = 20.0)]
-        step_kg: f64,
-        /// Bisect to this resolution, kg.
-        #[arg(long, default_value_t = 1.0)]
-        resolution_kg: f64,
-        /// Heaviest load tried, kg.
-        #[arg(long, default_value_t = 400.0)]
-        max_kg: f64,
-        /// End time of each lift, s (a lift not standing by then fails; `--set
-        /// integration.end_s=...` overrides it too).
-        #[arg(long, default_value_t = 3.0)]
-        end_s: f64,
-        /// Write the per-step record of the heaviest lift to this CSV file.
-        #[arg(long, value_name = "FILE")]
-        csv: Option<PathBuf>,
-    },
+    OneRepMax(one_rep_max::OneRepMaxArgs),
     /// How well the timings of a `match` or `optimize` result are determined: for each
     /// variable, the interval around the best value inside which the score stays within
     /// --interval-tol of the best, with the others held fixed and with them re-optimised.
-    Profile {
-        #[command(flatten)]
-        scene: SceneArgs,
-        /// The JSON result of `match` or `optimize` (`--out FILE` or `--json`).
-        #[arg(long, value_name = "RESULT.json")]
-        timings_from: PathBuf,
-        #[command(flatten)]
-        profile: ProfileArgs,
-        /// Seed of the re-optimisations.
-        #[arg(long, default_value_t = 1)]
-        seed: u64,
-        /// Threads (default: the machine's cores). The result does not depend on it.
-        #[arg(long)]
-        threads: Option<usize>,
-        /// Print one JSON object instead of the human summary.
-        #[arg(long)]
-        json: bool,
-    },
+    Profile(profile::ProfileCommandArgs),
     /// Measure rollout throughput: N rollouts with activation timings drawn by seed inside
     /// the scene's search bounds, on T threads.
-    Bench {
-        #[command(flatten)]
-        scene: SceneArgs,
-        /// Number of rollouts.
-        #[arg(long, default_value_t = 256)]
-        rollouts: usize,
-        /// Threads (default: the machine's cores).
-        #[arg(long)]
-        threads: Option<usize>,
-        /// Where each rollout stops.
-        #[arg(long, value_enum, default_value = "toe-off")]
-        until: Until,
-        /// Seed of the drawn timings.
-        #[arg(long, default_value_t = 1)]
-        seed: u64,
-        /// Simulate the hold in every rollout instead of once (by default every rollout
-        /// starts from one snapshot at the end of the hold; the results are the same).
-        #[arg(long)]
-        rerun_hold: bool,
-        /// Rollouts stepped together in one world, from the hold snapshot (default 16, or 1
-        /// with --rerun-hold; 1: each in its own world; the results are the same). A scene
-        /// with a compliant plate or multibody joints runs one per world.
-        #[arg(long, value_parser = clap::value_parser!(u16).range(1..=256))]
-        per_world: Option<u16>,
-        /// Print one JSON object instead of the human report.
-        #[arg(long)]
-        json: bool,
-    },
+    Bench(bench::BenchArgs),
     /// Run a scene once per contact setting (in parallel) and compare the force plate and
     /// the jump side by side. `--contact` takes a comma-separated list here (default: every
     /// setting of the scene).
-    Compare {
-        #[command(flatten)]
-        scene: SceneArgs,
-        /// Print a JSON array of `run --json` objects, each with a `contact` key.
-        #[arg(long)]
-        json: bool,
-        /// Write a report directory with the settings overlaid on each plot, a stick figure
-        /// per setting, summary.json and one CSV per setting.
-        #[arg(long, value_name = "DIR")]
-        report: Option<PathBuf>,
-    },
+    Compare(compare::CompareArgs),
     /// Fit a torque generator to dynamometer points (docs/model.md §14): a CSV with a header
     /// row and the columns angle_rad, velocity_rad_s, torque_nm (one leg). Model B by
     /// simulated annealing and CMA-ES on the weighted cost, Model A by bounded least squares.
-    FitTorque(Box<cli_fit::FitArgs>),
+    FitTorque(Box<fit::FitArgs>),
     /// Build a subject file from body mass and segment lengths (docs/model.md §15).
-    Subject(Box<cli_fit::SubjectArgs>),
+    Subject(Box<fit::SubjectArgs>),
     /// Run a sweep file's points (README "Sweeps"): all of them in parallel, or one shard
     /// (`--shard K/N`, `--shard slurm`); or print its sbatch script (`--slurm-script`).
-    Sweep(Box<crate::cli::sweep::SweepArgs>),
+    Sweep(Box<sweep::SweepArgs>),
     /// Merge a sweep's results directory into DIR/table.csv and DIR/table.json.
-    SweepMerge(crate::cli::sweep::MergeArgs),
+    SweepMerge(sweep::MergeArgs),
     /// Run one squat jump and print its summary.
-    Run {
-        #[command(flatten)]
-        scene: SceneArgs,
-        /// Print one JSON object instead of the human summary.
-        #[arg(long)]
-        json: bool,
-        /// Write the per-step record to this CSV file (and FILE.json beside it: the scene's
-        /// settings, activation clock included, and the summary).
-        #[arg(long, value_name = "FILE")]
-        csv: Option<PathBuf>,
-        /// Write the per-step record as an OpenSim storage file (.sto; angles in rad).
-        #[arg(long, value_name = "FILE")]
-        sto: Option<PathBuf>,
-        /// Write a report directory: plots (SVG, PNG), report.html (summary table, plots,
-        /// animated stick figure; open it in a browser), summary.json and record.csv.
-        #[arg(long, value_name = "DIR")]
-        report: Option<PathBuf>,
-    },
+    Run(run::RunArgs),
 }

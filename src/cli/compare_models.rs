@@ -67,7 +67,7 @@ pub(crate) fn compare_models_command(a: &CompareModelsArgs) -> anyhow::Result<()
     };
     squatjump::search::check_method(&options.method)?;
     let total = (scenes.len() * Variant::ALL.len() * a.budget) as u64;
-    let bar = crate::progress(total, "evaluations");
+    let bar = super::progress::progress(total, "evaluations");
     let done = std::sync::atomic::AtomicU64::new(0);
     let base = std::sync::atomic::AtomicU64::new(0);
     let start = std::time::Instant::now();

@@ -1,6 +1,6 @@
 //! Errors as the command line shows them, and the exit codes.
 
-use crate::*;
+use squatjump::analysis;
 
 /// The error and its causes on one line, each cause once: a cause whose text the message
 /// already shows (the library's errors print their operating-system reason themselves) is

@@ -1,10 +1,16 @@
-//! The command-line layer, one file per concern: arguments, searches, predictions, fitting,
-//! and errors with their exit codes.
+//! The command-line layer: the shared arguments, one module per command (or per pair of
+//! commands that belong together), progress bars, and errors with their exit codes.
 
 pub(crate) mod args;
+pub(crate) mod bench;
+pub(crate) mod compare;
 pub(crate) mod compare_models;
 pub(crate) mod exit;
 pub(crate) mod fit;
-pub(crate) mod predict;
+pub(crate) mod loads;
+pub(crate) mod one_rep_max;
+pub(crate) mod profile;
+pub(crate) mod progress;
+pub(crate) mod run;
 pub(crate) mod search;
 pub(crate) mod sweep;

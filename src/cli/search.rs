@@ -1,6 +1,66 @@
-//! `match`, `optimize` and `profile`: running a search and reporting its result.
+//! `squatjump match` and `squatjump optimize`: running a search and reporting its result,
+//! and the search flags they share with `loads`, `one-rep-max` and `profile`.
 
-use crate::*;
+use std::collections::BTreeMap;
+
+use squatjump::predict;
+use squatjump::search::{self, Goal, Method, ScoreTerm, SearchOptions};
+use squatjump::{analysis, output, Model, RolloutOptions};
+
+use super::args::{MethodArg, SearchArgs};
+use super::exit::{require_jump, Internal};
+use super::progress::progress;
+
+/// `squatjump match`.
+#[derive(clap::Args)]
+pub(crate) struct MatchArgs {
+    #[command(flatten)]
+    search: SearchArgs,
+    /// Quantities to score (default: the scene's `match_score`): hip_angle,
+    /// knee_angle, ankle_angle, hip_vy, com_vy, barbell_vy (at toe-off), and the push-off
+    /// terms peak_grf, peak_grf_time (time of the peak before toe-off) and
+    /// propulsive_time, each scaled by the scene's `match_scales`.
+    #[arg(long, value_delimiter = ',')]
+    score: Vec<String>,
+}
+
+/// `squatjump optimize`.
+#[derive(clap::Args)]
+pub(crate) struct OptimizeArgs {
+    #[command(flatten)]
+    search: SearchArgs,
+    /// Also search the three initial activation levels (0.001 to 1).
+    #[arg(long)]
+    initial_activation: bool,
+}
+
+/// Runs `squatjump match`.
+pub(crate) fn match_command(a: &MatchArgs) -> anyhow::Result<()> {
+    let sc = a.search.scene.load()?;
+    let terms = if a.score.is_empty() {
+        sc.match_score.clone()
+    } else {
+        a.score
+            .iter()
+            .map(|n| {
+                ScoreTerm::parse(n).ok_or_else(|| {
+                    anyhow::anyhow!(
+                        "--score: `{n}` is none of {}",
+                        ScoreTerm::ALL.map(ScoreTerm::name).join(", ")
+                    )
+                })
+            })
+            .collect::<anyhow::Result<Vec<_>>>()?
+    };
+    search::check_targets(&sc, &terms)?;
+    run_search(&sc, Goal::Match(terms), &a.search, false)
+}
+
+/// Runs `squatjump optimize`.
+pub(crate) fn optimize(a: &OptimizeArgs) -> anyhow::Result<()> {
+    let sc = a.search.scene.load()?;
+    run_search(&sc, Goal::Optimize, &a.search, a.initial_activation)
+}
 
 /// The result of `match` / `optimize --json`.
 #[derive(serde::Serialize)]
@@ -9,7 +69,7 @@ pub(crate) struct SearchReport {
     pub(crate) score_terms: Vec<&'static str>,
     pub(crate) method: &'static str,
     pub(crate) seed: u64,
-    pub(crate) best_variables: std::collections::BTreeMap<String, f64>,
+    pub(crate) best_variables: BTreeMap<String, f64>,
     pub(crate) best_score: f64,
     pub(crate) jump_height_m: Option<f64>,
     pub(crate) evaluations: usize,
@@ -21,10 +81,10 @@ pub(crate) struct SearchReport {
     pub(crate) interrupted: bool,
     /// {name: [lo, hi]}: the others re-optimised (a profile); absent with --no-intervals.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub(crate) intervals: Option<std::collections::BTreeMap<String, [f64; 2]>>,
+    pub(crate) intervals: Option<BTreeMap<String, [f64; 2]>>,
     /// {name: [lo, hi]}: the others held at the best point.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub(crate) intervals_others_fixed: Option<std::collections::BTreeMap<String, [f64; 2]>>,
+    pub(crate) intervals_others_fixed: Option<BTreeMap<String, [f64; 2]>>,
     /// The intervals in full (tolerance, open ends, evaluations).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub(crate) profile: Option<search::ProfileResult>,
@@ -94,7 +154,7 @@ impl SearchArgs {
 pub(crate) fn with_timings(
     scene: &squatjump::Scene,
     goal: &Goal,
-    timings: &std::collections::BTreeMap<String, f64>,
+    timings: &BTreeMap<String, f64>,
 ) -> anyhow::Result<squatjump::Scene> {
     let vars = search::variables(scene, goal, false);
     let x = vars
@@ -142,10 +202,7 @@ pub(crate) fn run_profile(
     Ok(r)
 }
 
-pub(crate) type IntervalMaps = (
-    std::collections::BTreeMap<String, [f64; 2]>,
-    std::collections::BTreeMap<String, [f64; 2]>,
-);
+pub(crate) type IntervalMaps = (BTreeMap<String, [f64; 2]>, BTreeMap<String, [f64; 2]>);
 
 pub(crate) fn interval_maps(p: &search::ProfileResult) -> IntervalMaps {
     (
@@ -197,7 +254,7 @@ pub(crate) fn run_search(
     bar.finish_and_clear();
     let best_scene = search::apply(sc, &vars, &result.best_x);
     let best_model = Model::try_build(&best_scene).map_err(|e| Internal(e.to_string()))?;
-    let best = squatjump::rollout::simulate_with_poses(&best_model, landing());
+    let best = squatjump::rollout::simulate_with_poses(&best_model, RolloutOptions::landing());
     let best_run = analysis::summarize(&best);
     let profile = if a.no_intervals || result.interrupted {
         None

@@ -6,8 +6,8 @@ use std::path::{Path, PathBuf};
 
 use squatjump::sweep::{merge, slurm, store, Plan, Shard};
 
-use crate::cli::exit::RunFailed;
-use crate::progress;
+use super::exit::RunFailed;
+use super::progress::progress;
 
 /// `squatjump sweep`.
 #[derive(clap::Args)]

@@ -80,6 +80,17 @@ pub struct RolloutOptions {
     pub drive: Drive,
 }
 
+impl RolloutOptions {
+    /// Through the flight to landing, driven by the model: what `squatjump run` and a
+    /// search's best run simulate (the flight time needs the landing).
+    pub const fn landing() -> Self {
+        RolloutOptions {
+            stop: StopAt::Landing,
+            drive: Drive::Model,
+        }
+    }
+}
+
 impl Default for RolloutOptions {
     fn default() -> Self {
         RolloutOptions {

@@ -21,6 +21,7 @@ mod tendons;
 mod validate;
 
 pub mod check;
+pub mod shipped;
 
 pub use format::*;
 pub use overrides::*;
@@ -61,12 +62,23 @@ fn plain_ron_message(message: &str) -> String {
 
 /// Parses a scene from RON text; `path` names it in errors and anchors a subject file.
 pub fn parse_scene(path: &Path, text: &str, overrides: &[Override]) -> Result<Scene> {
+    parse_scene_with(path, text, overrides, &|p, _| std::fs::read_to_string(p))
+}
+
+/// Parses a scene whose subject file (`File(rel)`, resolved to a path beside `path`) is read
+/// by `read_subject(resolved, rel)`: from disk, or from the shipped files.
+fn parse_scene_with(
+    path: &Path,
+    text: &str,
+    overrides: &[Override],
+    read_subject: &dyn Fn(&Path, &str) -> std::io::Result<String>,
+) -> Result<Scene> {
     let file: SceneFile = parse(path, text)?;
     let (subject, subject_path) = match file.subject.clone() {
         SubjectSource::Inline(s) => (*s, path.to_path_buf()),
         SubjectSource::File(rel) => {
-            let p = path.parent().unwrap_or(Path::new(".")).join(rel);
-            let text = std::fs::read_to_string(&p).map_err(|e| Error::Invalid {
+            let p = path.parent().unwrap_or(Path::new(".")).join(&rel);
+            let text = read_subject(&p, &rel).map_err(|e| Error::Invalid {
                 path: path.to_path_buf(),
                 field: "subject".into(),
                 message: format!("cannot read the subject file `{}`: {e}", p.display()),
@@ -140,10 +152,43 @@ pub fn parse_subject(path: &Path, text: &str) -> Result<Subject> {
     Ok(s)
 }
 
-/// Reads, merges, overrides and validates a scene file.
+/// Reads, merges, overrides and validates a scene file; when no file of that path exists,
+/// a shipped scene of that name ([`shipped::scene`]: `sj_50kg`, `sj_50kg.ron`,
+/// `scenes/sj_50kg.ron`), its errors naming it `scenes/sj_50kg.ron`. A bare name that is
+/// neither is an [`Error::UnknownScene`] listing the shipped scenes.
 pub fn load_scene(path: &Path, overrides: &[Override]) -> Result<Scene> {
-    let text = read(path)?;
+    if !path.exists() {
+        if let Some(s) = shipped::scene(path) {
+            return load_shipped(s, overrides);
+        }
+    }
+    let text = std::fs::read_to_string(path).map_err(|source| {
+        if shipped::is_bare_name(path) && source.kind() == std::io::ErrorKind::NotFound {
+            Error::UnknownScene {
+                path: path.to_path_buf(),
+                source,
+                shipped: shipped::names().collect::<Vec<_>>().join(", "),
+            }
+        } else {
+            Error::Io {
+                path: path.to_path_buf(),
+                source,
+            }
+        }
+    })?;
     parse_scene(path, &text, overrides)
+}
+
+/// Merges, overrides and validates a shipped scene; its subject file is the shipped one.
+pub fn load_shipped(s: shipped::ShippedScene, overrides: &[Override]) -> Result<Scene> {
+    parse_scene_with(&s.path(), s.text, overrides, &|_, rel| {
+        shipped::subject(rel).map(str::to_string).ok_or_else(|| {
+            std::io::Error::new(
+                std::io::ErrorKind::NotFound,
+                "no shipped subject file of that name",
+            )
+        })
+    })
 }
 
 /// A measured vertical GRF curve: (time relative to toe-off, s; force, N), in time order.

@@ -124,7 +124,7 @@ fn run_search(
         r => r?,
     };
     let best_scene = search::apply(sc, &vars, &result.best_x);
-    let best = simulate(&Model::try_build(&best_scene)?, landing());
+    let best = simulate(&Model::try_build(&best_scene)?, RolloutOptions::landing());
     let best_run = analysis::summarize(&best);
     let (goal_name, terms): (&str, Vec<&str>) = match &goal {
         Goal::Match(t) => ("match", t.iter().map(|t| t.name()).collect()),
@@ -142,13 +142,6 @@ fn run_search(
         "evaluations": result.evaluations,
         "best_run": to_value(&best_run)?,
     }))
-}
-
-fn landing() -> RolloutOptions {
-    RolloutOptions {
-        stop: StopAt::Landing,
-        ..RolloutOptions::default()
-    }
 }
 
 /// Points of a `match`/`optimize` search answered from the checkpoint of an earlier, killed

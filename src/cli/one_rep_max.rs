@@ -1,0 +1,177 @@
+//! `squatjump one-rep-max`: the heaviest extra load the model lifts to standing.
+
+use std::path::PathBuf;
+
+use squatjump::predict::{self, one_rep_max};
+use squatjump::search::Goal;
+use squatjump::{output, Model, Override, RolloutOptions, StopAt};
+
+use super::args::SearchArgs;
+use super::exit::RunFailed;
+use super::progress::progress;
+use super::search::with_timings;
+
+/// `squatjump one-rep-max`.
+#[derive(clap::Args)]
+pub(crate) struct OneRepMaxArgs {
+    #[command(flatten)]
+    search: SearchArgs,
+    /// Standing: hip and knee within this many degrees of 180 deg.
+    #[arg(long, default_value_t = 5.0)]
+    angle_tol_deg: f64,
+    /// Standing: the barbell (the hip without one) at most this far below its height in
+    /// upright standing (hip = knee = 180 deg, ankle 0, sole flat), m.
+    #[arg(long, default_value_t = 0.02)]
+    height_tol_m: f64,
+    /// Bounds of the lift's ramp times, s (LO,HI; they replace the scene's
+    /// `search_bounds`: a lift may activate more slowly than a jump).
+    #[arg(long, value_delimiter = ',', num_args = 2, default_values_t = [0.09, 1.5])]
+    lift_ramp_s: Vec<f64>,
+    /// Bounds of the lift's knee and ankle onsets, s (LO,HI).
+    #[arg(long, value_delimiter = ',', num_args = 2, default_values_t = [0.0, 0.8])]
+    lift_onset_s: Vec<f64>,
+    /// First load tried, kg.
+    #[arg(long, default_value_t = 100.0)]
+    start_kg: f64,
+    /// Bracketing step, kg.
+    #[arg(long, default_value_t = 20.0)]
+    step_kg: f64,
+    /// Bisect to this resolution, kg.
+    #[arg(long, default_value_t = 1.0)]
+    resolution_kg: f64,
+    /// Heaviest load tried, kg.
+    #[arg(long, default_value_t = 400.0)]
+    max_kg: f64,
+    /// End time of each lift, s (a lift not standing by then fails; `--set
+    /// integration.end_s=...` overrides it too).
+    #[arg(long, default_value_t = 3.0)]
+    end_s: f64,
+    /// Write the per-step record of the heaviest lift to this CSV file.
+    #[arg(long, value_name = "FILE")]
+    csv: Option<PathBuf>,
+}
+
+/// A `LO,HI` pair of bounds in s, with 0 <= LO < HI.
+fn pair(v: &[f64], flag: &str) -> anyhow::Result<[f64; 2]> {
+    anyhow::ensure!(
+        v.len() == 2 && v.iter().all(|x| x.is_finite()) && 0.0 <= v[0] && v[0] < v[1],
+        "{flag}: give LO,HI in s with 0 <= LO < HI"
+    );
+    Ok([v[0], v[1]])
+}
+
+/// The options of the study, checked.
+fn options(a: &OneRepMaxArgs) -> anyhow::Result<one_rep_max::OneRepMaxOptions> {
+    let bounds = squatjump::scene::SearchBounds {
+        ramp_s: pair(&a.lift_ramp_s, "--lift-ramp-s")?,
+        onset_s: pair(&a.lift_onset_s, "--lift-onset-s")?,
+    };
+    anyhow::ensure!(bounds.ramp_s[0] > 0.0, "--lift-ramp-s: ramps must be > 0");
+    anyhow::ensure!(
+        a.search.scene.changes.load.is_none(),
+        "--load does not apply to `one-rep-max`: see --start-kg"
+    );
+    anyhow::ensure!(
+        a.angle_tol_deg >= 0.0 && a.height_tol_m >= 0.0,
+        "--angle-tol-deg and --height-tol-m must be >= 0"
+    );
+    Ok(one_rep_max::OneRepMaxOptions {
+        search: a.search.options(0.2)?,
+        checkpoints: a.search.checkpoint_dirs(),
+        standing: squatjump::rollout::Standing {
+            angle_tol_rad: a.angle_tol_deg.to_radians(),
+            height_tol_m: a.height_tol_m,
+        },
+        bounds,
+        start_kg: a.start_kg,
+        step_kg: a.step_kg,
+        resolution_kg: a.resolution_kg,
+        max_kg: a.max_kg,
+    })
+}
+
+/// Runs `squatjump one-rep-max`.
+pub(crate) fn one_rep_max(a: &OneRepMaxArgs) -> anyhow::Result<()> {
+    let search = &a.search;
+    let options = options(a)?;
+    let mut overrides = vec![Override::Set(format!("integration.end_s={:?}", a.end_s))];
+    overrides.extend(search.scene.overrides());
+    let sc = super::args::load(&search.scene.scene, &overrides)?;
+    let bar = progress(search.budget as u64, "evaluations");
+    let (report, lift) = one_rep_max::run(&sc, &options, &|load, n, best| {
+        bar.set_position(n as u64);
+        bar.set_message(format!("{load} kg, best {best:.3}"));
+    })?;
+    bar.finish_and_clear();
+    let json = serde_json::to_string_pretty(&report)?;
+    if let Some(path) = &search.out {
+        output::write_atomic(path, json.as_bytes())?;
+    }
+    if let (Some(path), Some(lift)) = (&a.csv, &lift) {
+        output::write_atomic(path, &output::record_csv(&lift.record)?)?;
+    }
+    if let (Some(path), Some(kg), Some(t)) =
+        (&search.write_scene, report.one_rep_max_kg, &report.timings)
+    {
+        let mut loaded = predict::with_load(&sc, kg);
+        loaded.search_bounds = options.bounds;
+        let best = with_timings(&loaded, &Goal::Lift(options.standing), t)?;
+        output::write_atomic(path, squatjump::scene::to_ron(&best)?.as_bytes())?;
+    }
+    if search.json {
+        println!("{json}");
+    } else {
+        print!("{}", output::predict::one_rep_max_text(&sc, &report));
+    }
+    if a.csv.is_some() && lift.is_none() {
+        eprintln!("note: no load was lifted, so no CSV was written");
+    }
+    if let Some(dir) = &search.report {
+        one_rep_max_report(dir, &sc, &report, &options)?;
+    }
+    Ok(())
+}
+
+/// `one-rep-max --report DIR`: the lift of the heaviest load lifted (figure and plots).
+pub(crate) fn one_rep_max_report(
+    dir: &std::path::Path,
+    sc: &squatjump::Scene,
+    report: &one_rep_max::OneRepMaxReport,
+    options: &one_rep_max::OneRepMaxOptions,
+) -> anyhow::Result<()> {
+    let (Some(kg), Some(t)) = (report.one_rep_max_kg, &report.timings) else {
+        return Err(
+            RunFailed("--report: no load was lifted, so there is nothing to show".into()).into(),
+        );
+    };
+    let mut loaded = predict::with_load(sc, kg);
+    loaded.search_bounds = options.bounds;
+    let best_scene = with_timings(&loaded, &Goal::Lift(options.standing), t)?;
+    let lift = squatjump::rollout::simulate_with_poses(
+        &Model::build(&best_scene),
+        RolloutOptions {
+            stop: StopAt::Standing(options.standing),
+            ..RolloutOptions::default()
+        },
+    );
+    output::report::write_report(
+        dir,
+        &output::report::Report {
+            title: format!("{} — one-repetition maximum {kg} kg", sc.name),
+            notes: vec![format!(
+                "the lift of {kg} kg from the start posture to standing; {} loads failed",
+                report.failed.len()
+            )],
+            runs: vec![output::report::ReportRun {
+                label: "lift",
+                scene: &best_scene,
+                result: &lift,
+            }],
+            measured_grf: None,
+            summary_json: serde_json::to_value(report)?,
+            history: None,
+            extra_charts: Vec::new(),
+        },
+    )?;
+    Ok(())
+}

@@ -1,0 +1,94 @@
+//! `squatjump profile`: how well the timings of a `match` or `optimize` result are
+//! determined, as intervals around the best value.
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+use squatjump::output;
+use squatjump::search::{self, Goal};
+
+use super::args::{ProfileArgs, SceneArgs};
+use super::exit::RunFailed;
+use super::search::{goal_name, goal_terms, interval_maps, run_profile};
+
+/// `squatjump profile`.
+#[derive(clap::Args)]
+pub(crate) struct ProfileCommandArgs {
+    #[command(flatten)]
+    scene: SceneArgs,
+    /// The JSON result of `match` or `optimize` (`--out FILE` or `--json`).
+    #[arg(long, value_name = "RESULT.json")]
+    timings_from: PathBuf,
+    #[command(flatten)]
+    profile: ProfileArgs,
+    /// Seed of the re-optimisations.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Threads (default: the machine's cores). The result does not depend on it.
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Print one JSON object instead of the human summary.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Runs `squatjump profile`.
+pub(crate) fn profile(a: &ProfileCommandArgs) -> anyhow::Result<()> {
+    let sc = a.scene.load()?;
+    let text = std::fs::read_to_string(&a.timings_from)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", a.timings_from.display()))?;
+    let saved = search::SavedResult::parse(&text)
+        .map_err(|m| anyhow::anyhow!("{}: {m}", a.timings_from.display()))?;
+    let goal = saved.goal()?;
+    if let Goal::Match(terms) = &goal {
+        search::check_targets(&sc, terms)?;
+    }
+    let vars = search::variables(&sc, &goal, saved.has_initial_activation());
+    let best_x = saved.values(&vars)?;
+    let best_score = search::score(&sc, &vars, &goal, &best_x);
+    if best_score >= search::FAILURE_SCORE {
+        return Err(RunFailed(format!(
+            "the timings of {} do not jump in this scene",
+            a.timings_from.display()
+        ))
+        .into());
+    }
+    let threads = a
+        .threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let p = run_profile(
+        &sc,
+        &vars,
+        &goal,
+        &best_x,
+        best_score,
+        &a.profile.options(a.seed, threads),
+    )?;
+    if a.json {
+        let (profiled, fixed) = interval_maps(&p);
+        let v = serde_json::json!({
+            "goal": goal_name(&goal),
+            "score_terms": goal_terms(&goal),
+            "best_variables": vars.iter().zip(&best_x).map(|(v, x)| (v.name.clone(), *x)).collect::<BTreeMap<_, _>>(),
+            "best_score": best_score,
+            "intervals": profiled,
+            "intervals_others_fixed": fixed,
+            "profile": p,
+            "activation_clock": sc.activation.clock.name(),
+            "hold_s": sc.hold_s,
+        });
+        println!("{}", serde_json::to_string_pretty(&v)?);
+    } else {
+        println!(
+            "{} — {} ({}), activation clock {}, hold {} s, score {:.4} at the given timings",
+            sc.name,
+            goal_name(&goal),
+            goal_terms(&goal).join(", "),
+            sc.activation.clock.name(),
+            sc.hold_s,
+            best_score
+        );
+        print!("{}", output::intervals_text(&p, &vars));
+    }
+    Ok(())
+}
