@@ -103,21 +103,21 @@ pub fn run_batch_with(
         (Start::Together(k), Some(base)) if k > 1 => match BatchSnapshot::new(base, k) {
             Ok(b) => Some(b),
             Err(BatchError::NotCopyable) => None,
-            Err(e) => return Err(Error::Output(format!("batch of {k}: {e}"))),
+            Err(e) => return Err(Error::internal(format!("batch of {k}: {e}"))),
         },
         _ => None,
     };
     // One rollout per world from the hold: asked for, or the scene cannot be batched.
     let snapshot = match (&base, &together) {
         (Some(base), None) => Some(
-            HoldSnapshot::new(base).map_err(|e| Error::Output(format!("hold snapshot: {e}")))?,
+            HoldSnapshot::new(base).map_err(|e| Error::internal(format!("hold snapshot: {e}")))?,
         ),
         _ => None,
     };
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
-        .map_err(|e| Error::Output(format!("thread pool of {threads}: {e}")))?;
+        .map_err(|e| Error::internal(format!("thread pool of {threads}: {e}")))?;
     let options = RolloutOptions {
         stop,
         ..RolloutOptions::default()

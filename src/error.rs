@@ -55,9 +55,83 @@ pub enum Error {
         /// The shipped scenes' names, comma-separated.
         shipped: String,
     },
-    /// An output could not be produced.
+    /// An option of a command or of a sweep file's action is impossible (a budget of 0, a
+    /// cooling fraction of 1, a load given twice ...). `option` is the library's name of it
+    /// (`budget`, `cooling`, `loads`), which is the sweep file's field; the command line
+    /// shows its flag instead.
+    #[error("{option}: {message}")]
+    InvalidOption {
+        /// The option, e.g. `budget`, `per_variable`, `tolerance`.
+        option: &'static str,
+        /// What is wrong with it.
+        message: String,
+    },
+    /// A checkpoint to resume from belongs to another search (scene, goal, method, seed or
+    /// variables differ).
+    #[error(
+        "the checkpoint belongs to another search (scene, goal, method, seed or variables differ)"
+    )]
+    CheckpointMismatch,
+    /// A checkpoint file that is not one.
+    #[error("{}: not a checkpoint: {message}", path.display())]
+    NotACheckpoint {
+        /// The file.
+        path: PathBuf,
+        /// What the JSON parser said.
+        message: String,
+    },
+    /// A saved `match` or `optimize` result that does not fit the search asked of it (an
+    /// unknown goal or score term, a missing value).
     #[error("{0}")]
-    Output(String),
+    SavedResult(String),
+    /// A results directory that holds the results of another sweep.
+    #[error("{}: holds the results of another sweep ({message}): give another results directory", dir.display())]
+    OtherSweep {
+        /// The results directory.
+        dir: std::path::PathBuf,
+        /// Which sweep it holds, and which this is.
+        message: String,
+    },
+    /// A path that cannot be written as asked (no file name, not a directory).
+    #[error("{}: {message}", path.display())]
+    BadPath {
+        /// The path.
+        path: PathBuf,
+        /// What is wrong with it.
+        message: String,
+    },
+    /// A subject built from anthropometrics that is impossible.
+    #[error("the built subject is invalid: {field}: {message}")]
+    InvalidSubject {
+        /// Dotted path of the offending field.
+        field: String,
+        /// What is wrong with it.
+        message: String,
+    },
+    /// A failure that is squatjump's fault, not the input's: a thread pool that cannot
+    /// start, a result that cannot be serialised, a chart that cannot be drawn.
+    #[error("internal error (a bug in squatjump, please report it): {0}")]
+    Internal(String),
+}
+
+impl Error {
+    /// Whether the failure is squatjump's fault ([`Error::Internal`]) rather than the input's.
+    pub fn is_internal(&self) -> bool {
+        matches!(self, Error::Internal(_))
+    }
+
+    /// An impossible option.
+    pub fn option(option: &'static str, message: impl Into<String>) -> Error {
+        Error::InvalidOption {
+            option,
+            message: message.into(),
+        }
+    }
+
+    /// A failure that is squatjump's fault; `what` says what failed.
+    pub fn internal(what: impl std::fmt::Display) -> Error {
+        Error::Internal(what.to_string())
+    }
 }
 
 /// Result with the library's [`Error`].

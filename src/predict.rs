@@ -30,9 +30,10 @@ pub fn check_load(load_kg: f64) -> Result<()> {
     if load_kg.is_finite() && load_kg >= 0.0 {
         Ok(())
     } else {
-        Err(Error::Output(format!(
-            "load {load_kg}: a load must be a finite number of kg >= 0"
-        )))
+        Err(Error::option(
+            "load",
+            format!("must be a finite number of kg >= 0, got {load_kg}"),
+        ))
     }
 }
 
@@ -87,9 +88,11 @@ pub fn load_options(
                     path: path.clone(),
                     source,
                 })?;
-                let cp: Checkpoint = serde_json::from_str(&text).map_err(|e| {
-                    Error::Output(format!("{}: not a checkpoint: {e}", path.display()))
-                })?;
+                let cp: Checkpoint =
+                    serde_json::from_str(&text).map_err(|e| Error::NotACheckpoint {
+                        path: path.clone(),
+                        message: e.to_string(),
+                    })?;
                 o.resume = Some(cp);
             }
         }

@@ -325,16 +325,15 @@ pub fn build(a: &Anthropometrics, template: &Subject, name: &str) -> Result<Subj
             p[0] = ball;
         }
     }
-    crate::scene::validate_subject(&subject).map_err(|(field, message)| {
-        Error::Output(format!("the built subject is invalid: {field}: {message}"))
-    })?;
+    crate::scene::validate_subject(&subject)
+        .map_err(|(field, message)| Error::InvalidSubject { field, message })?;
     Ok(subject)
 }
 
 /// The subject as a RON subject file, headed by comments giving the measurements and rules.
 pub fn to_ron(subject: &Subject, a: &Anthropometrics, generators_from: &str) -> Result<String> {
     let body = ron::ser::to_string_pretty(subject, ron::ser::PrettyConfig::default())
-        .map_err(|e| Error::Output(format!("subject as RON: {e}")))?;
+        .map_err(|e| Error::internal(format!("subject as RON: {e}")))?;
     let l = &a.lengths;
     Ok(format!(
         "// Built by `squatjump subject` (docs/model.md §15): body weight {:.2} N ({:.2} kg),\n\

@@ -259,7 +259,8 @@ fn check_error(e: &Error) -> Result<(), TestCaseError> {
         Error::Override { what, message } => {
             prop_assert!(!what.is_empty() && !message.trim().is_empty(), "{shown}");
         }
-        Error::Io { .. } | Error::Output(_) => {}
+        // The other causes (files, options, checkpoints, internal) carry no position.
+        _ => {}
     }
     Ok(())
 }

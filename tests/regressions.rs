@@ -99,12 +99,12 @@ fn annealing_settings_that_never_end_are_refused() {
     let goal = Goal::Match(sc.match_score.clone());
     let vars = search::variables(&sc, &goal, false);
     for (method, says) in [
-        (annealing(0, 0.1, 0.01), "--sa-per-variable"),
-        (annealing(20, 0.0, 0.01), "--sa-cooling"),
-        (annealing(20, 1.0, 0.01), "--sa-cooling"),
-        (annealing(20, 0.1, 0.0), "--sa-t-min"),
-        (annealing(20, 0.1, 20.0), "--sa-t0"),
-        (annealing(25, 0.1, 0.01), "--sa-cycles"),
+        (annealing(0, 0.1, 0.01), "per_variable"),
+        (annealing(20, 0.0, 0.01), "cooling"),
+        (annealing(20, 1.0, 0.01), "cooling"),
+        (annealing(20, 0.1, 0.0), "t_min"),
+        (annealing(20, 0.1, 20.0), "t0"),
+        (annealing(25, 0.1, 0.01), "cycles"),
         (
             Method::Annealing {
                 t0: 10.0,
@@ -114,7 +114,7 @@ fn annealing_settings_that_never_end_are_refused() {
                 t_min: 0.01,
                 lookahead: 2,
             },
-            "--sa-cycles",
+            "cycles",
         ),
         (
             Method::Annealing {
@@ -125,21 +125,21 @@ fn annealing_settings_that_never_end_are_refused() {
                 t_min: 0.01,
                 lookahead: 0,
             },
-            "--sa-lookahead",
+            "lookahead",
         ),
         (
             Method::Cmaes {
                 population: Some(1),
                 sigma: 0.3,
             },
-            "--population",
+            "population",
         ),
         (
             Method::Cmaes {
                 population: None,
                 sigma: 0.0,
             },
-            "--sigma",
+            "sigma",
         ),
     ] {
         let e = search::search(

@@ -142,7 +142,7 @@ pub(crate) struct SearchArgs {
     pub(crate) seed: u64,
     /// Most evaluations (objective calls). CMA-ES stops at the first generation boundary at
     /// or past it, so it may evaluate up to one generation (`--population`) more.
-    #[arg(long, default_value_t = 20_000)]
+    #[arg(long, default_value_t = search::defaults::BUDGET)]
     pub(crate) budget: usize,
     /// Threads (default: the machine's cores). The result does not depend on it.
     #[arg(long)]
@@ -174,13 +174,13 @@ pub(crate) struct SearchArgs {
     #[arg(long, hide = true)]
     pub(crate) stop_after: Option<usize>,
     /// Grid: step, ms.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = search::defaults::GRID_STEP_MS)]
     pub(crate) grid_step_ms: u32,
     /// Grid: only within this many ms of the scene's timings (default: the whole bounds).
     #[arg(long)]
     pub(crate) window_ms: Option<u32>,
     /// Simulated annealing: initial temperature.
-    #[arg(long, default_value_t = 10.0)]
+    #[arg(long, default_value_t = search::defaults::T0)]
     pub(crate) sa_t0: f64,
     /// Simulated annealing: cooling fraction per temperature (default 0.1 for match, 0.2
     /// for optimize).
@@ -188,7 +188,7 @@ pub(crate) struct SearchArgs {
     pub(crate) sa_cooling: Option<f64>,
     /// Simulated annealing: moves of each variable per temperature (N_S x N_T), a multiple
     /// of --sa-cycles.
-    #[arg(long, default_value_t = 50)]
+    #[arg(long, default_value_t = search::defaults::PER_VARIABLE)]
     pub(crate) sa_per_variable: usize,
     /// Simulated annealing: N_S, cycles (one move of every variable) between step-length
     /// adjustments (Corana et al. 1987); it must divide --sa-per-variable (default: 10 if it
@@ -200,14 +200,14 @@ pub(crate) struct SearchArgs {
     #[arg(long)]
     pub(crate) sa_lookahead: Option<usize>,
     /// Simulated annealing: stop below this temperature.
-    #[arg(long, default_value_t = 0.01)]
+    #[arg(long, default_value_t = search::defaults::T_MIN)]
     pub(crate) sa_t_min: f64,
     /// CMA-ES: population size. The toe-off score is rugged (toe-off falls on whole steps),
     /// and a population of 24 beats the textbook 4 + 3 ln n = 8 on it (README).
-    #[arg(long, default_value_t = 24)]
+    #[arg(long, default_value_t = search::defaults::POPULATION)]
     pub(crate) population: usize,
     /// CMA-ES: initial step size, as a fraction of each range.
-    #[arg(long, default_value_t = 0.3)]
+    #[arg(long, default_value_t = search::defaults::SIGMA)]
     pub(crate) sigma: f64,
     /// Skip the intervals of how well each variable is determined (they cost about as much
     /// as the search).
@@ -222,13 +222,13 @@ pub(crate) struct SearchArgs {
 pub(crate) struct ProfileArgs {
     /// Intervals: the score tolerance above the best (score units: deg-equivalents for
     /// `match`, cm of jump height for `optimize`).
-    #[arg(long, default_value_t = 0.5)]
+    #[arg(long, default_value_t = search::defaults::INTERVAL_TOLERANCE)]
     pub(crate) interval_tol: f64,
     /// Intervals: step of the profile walk, ms (the edge is then bisected to 1 ms).
-    #[arg(long, default_value_t = 8)]
+    #[arg(long, default_value_t = search::defaults::PROFILE_STEP_MS)]
     pub(crate) profile_step_ms: u32,
     /// Intervals: evaluations of each re-optimisation of the other variables (CMA-ES).
-    #[arg(long, default_value_t = 80)]
+    #[arg(long, default_value_t = search::defaults::PROFILE_BUDGET)]
     pub(crate) profile_budget: usize,
     /// Intervals: farthest distance walked from the best value, ms (default: the bounds).
     #[arg(long)]

@@ -24,10 +24,10 @@ pub(crate) struct CompareModelsArgs {
     #[arg(long)]
     pub(crate) threads: Option<usize>,
     /// CMA-ES population.
-    #[arg(long, default_value_t = 24)]
+    #[arg(long, default_value_t = squatjump::search::defaults::POPULATION)]
     pub(crate) population: usize,
     /// CMA-ES initial step, as a fraction of each range.
-    #[arg(long, default_value_t = 0.3)]
+    #[arg(long, default_value_t = squatjump::search::defaults::SIGMA)]
     pub(crate) sigma: f64,
     /// Tendon stretch at maximal isometric torque, rad, for hip, knee and ankle (default:
     /// 0.09,0.13,0.22, docs/model.md §18).

@@ -6,7 +6,12 @@ use squatjump::analysis;
 /// already shows (the library's errors print their operating-system reason themselves) is
 /// not repeated.
 pub(crate) fn error_line(e: &anyhow::Error) -> String {
-    let mut line = e.to_string();
+    let mut line = match e.downcast_ref::<squatjump::Error>() {
+        Some(squatjump::Error::InvalidOption { option, message }) => {
+            format!("{}: {message}", flag(option))
+        }
+        _ => e.to_string(),
+    };
     for cause in e.chain().skip(1) {
         let text = cause.to_string();
         if !line.contains(&text) {
@@ -15,6 +20,31 @@ pub(crate) fn error_line(e: &anyhow::Error) -> String {
         }
     }
     line
+}
+
+/// The library's options and the flags that set them, where the names differ.
+const FLAGS: [(&str, &str); 13] = [
+    ("per_variable", "--sa-per-variable"),
+    ("cycles", "--sa-cycles"),
+    ("lookahead", "--sa-lookahead"),
+    ("cooling", "--sa-cooling"),
+    ("t_min", "--sa-t-min"),
+    ("t0", "--sa-t0"),
+    ("tolerance", "--interval-tol"),
+    ("step_kg", "--step-kg"),
+    ("budget", "--budget"),
+    ("threads", "--threads"),
+    ("sigma", "--sigma"),
+    ("population", "--population"),
+    ("loads", "--loads"),
+];
+
+/// The command-line flag of a library option (the option itself if no flag sets it).
+fn flag(option: &str) -> String {
+    FLAGS
+        .iter()
+        .find(|(o, _)| *o == option)
+        .map_or_else(|| option.to_string(), |(_, f)| f.to_string())
 }
 
 /// Exit code of bad input: a scene, subject, CSV, checkpoint or option that is malformed or
@@ -72,17 +102,36 @@ pub(crate) fn require_jump(what: &str, s: &analysis::RunSummary) -> anyhow::Resu
     .into())
 }
 
-/// The exit code of an error (see README "Errors and exit codes").
+/// The exit code of an error (see README "Errors and exit codes"): the one place causes
+/// map to codes. A run that did not jump is 3; squatjump's own failures (the command line's
+/// [`Internal`], the library's [`squatjump::Error::Internal`], a result that cannot be
+/// serialised) are 4; every other library error is the input's (a scene, an override, an
+/// option, a file, a checkpoint), 2.
 pub(crate) fn exit_code(e: &anyhow::Error) -> u8 {
     if e.downcast_ref::<RunFailed>().is_some() {
-        EXIT_RUN_FAILED
-    } else if e.downcast_ref::<Internal>().is_some()
-        || e.downcast_ref::<serde_json::Error>().is_some()
-    {
+        return EXIT_RUN_FAILED;
+    }
+    if e.downcast_ref::<Internal>().is_some() || e.downcast_ref::<serde_json::Error>().is_some() {
         // serde_json errors reach here only from serialising a result (inputs are parsed
         // with their own messages).
-        EXIT_INTERNAL
-    } else {
-        EXIT_BAD_INPUT
+        return EXIT_INTERNAL;
+    }
+    match e.downcast_ref::<squatjump::Error>() {
+        Some(squatjump::Error::Internal(_)) => EXIT_INTERNAL,
+        Some(
+            squatjump::Error::Io { .. }
+            | squatjump::Error::Parse { .. }
+            | squatjump::Error::Invalid { .. }
+            | squatjump::Error::Override { .. }
+            | squatjump::Error::UnknownScene { .. }
+            | squatjump::Error::InvalidOption { .. }
+            | squatjump::Error::CheckpointMismatch
+            | squatjump::Error::NotACheckpoint { .. }
+            | squatjump::Error::SavedResult(_)
+            | squatjump::Error::OtherSweep { .. }
+            | squatjump::Error::BadPath { .. }
+            | squatjump::Error::InvalidSubject { .. },
+        )
+        | None => EXIT_BAD_INPUT,
     }
 }

@@ -2,7 +2,7 @@
 //! the model no longer leaves the ground.
 
 use squatjump::predict::{self, loads};
-use squatjump::search::Goal;
+use squatjump::search::{self, Goal};
 use squatjump::{output, Model, RolloutOptions};
 
 use super::args::SearchArgs;
@@ -38,7 +38,7 @@ pub(crate) fn loads(a: &LoadsArgs) -> anyhow::Result<()> {
     );
     let sc = search.scene.load()?;
     let options = loads::LoadsOptions {
-        search: search.options(0.2)?,
+        search: search.options(search::defaults::OPTIMIZE_COOLING)?,
         checkpoints: search.checkpoint_dirs(),
     };
     let bar = progress((search.budget * a.loads.len()) as u64, "evaluations");

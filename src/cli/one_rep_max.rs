@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use squatjump::predict::{self, one_rep_max};
-use squatjump::search::Goal;
+use squatjump::search::{self, Goal};
 use squatjump::{output, Model, Override, RolloutOptions, StopAt};
 
 use super::args::SearchArgs;
@@ -76,7 +76,7 @@ fn options(a: &OneRepMaxArgs) -> anyhow::Result<one_rep_max::OneRepMaxOptions> {
         "--angle-tol-deg and --height-tol-m must be >= 0"
     );
     Ok(one_rep_max::OneRepMaxOptions {
-        search: a.search.options(0.2)?,
+        search: a.search.options(search::defaults::OPTIMIZE_COOLING)?,
         checkpoints: a.search.checkpoint_dirs(),
         standing: squatjump::rollout::Standing {
             angle_tol_rad: a.angle_tol_deg.to_radians(),

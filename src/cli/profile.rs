@@ -1,15 +1,14 @@
 //! `squatjump profile`: how well the timings of a `match` or `optimize` result are
 //! determined, as intervals around the best value.
 
-use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 use squatjump::output;
-use squatjump::search::{self, Goal};
+use squatjump::search::{self, goal_name, goal_terms, Goal};
 
 use super::args::{ProfileArgs, SceneArgs};
 use super::exit::RunFailed;
-use super::search::{goal_name, goal_terms, interval_maps, run_profile};
+use super::search::run_profile;
 
 /// `squatjump profile`.
 #[derive(clap::Args)]
@@ -65,19 +64,8 @@ pub(crate) fn profile(a: &ProfileCommandArgs) -> anyhow::Result<()> {
         &a.profile.options(a.seed, threads),
     )?;
     if a.json {
-        let (profiled, fixed) = interval_maps(&p);
-        let v = serde_json::json!({
-            "goal": goal_name(&goal),
-            "score_terms": goal_terms(&goal),
-            "best_variables": vars.iter().zip(&best_x).map(|(v, x)| (v.name.clone(), *x)).collect::<BTreeMap<_, _>>(),
-            "best_score": best_score,
-            "intervals": profiled,
-            "intervals_others_fixed": fixed,
-            "profile": p,
-            "activation_clock": sc.activation.clock.name(),
-            "hold_s": sc.hold_s,
-        });
-        println!("{}", serde_json::to_string_pretty(&v)?);
+        let report = search::ProfileReport::new(&sc, &goal, &vars, &best_x, best_score, p);
+        println!("{}", serde_json::to_string_pretty(&report.value()?)?);
     } else {
         println!(
             "{} — {} ({}), activation clock {}, hold {} s, score {:.4} at the given timings",

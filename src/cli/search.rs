@@ -4,7 +4,9 @@
 use std::collections::BTreeMap;
 
 use squatjump::predict;
-use squatjump::search::{self, Goal, Method, ScoreTerm, SearchOptions};
+use squatjump::search::{
+    self, defaults, goal_name, Goal, Method, ScoreTerm, SearchOptions, SearchReport,
+};
 use squatjump::{analysis, output, Model, RolloutOptions};
 
 use super::args::{MethodArg, SearchArgs};
@@ -60,37 +62,6 @@ pub(crate) fn match_command(a: &MatchArgs) -> anyhow::Result<()> {
 pub(crate) fn optimize(a: &OptimizeArgs) -> anyhow::Result<()> {
     let sc = a.search.scene.load()?;
     run_search(&sc, Goal::Optimize, &a.search, a.initial_activation)
-}
-
-/// The result of `match` / `optimize --json`.
-#[derive(serde::Serialize)]
-pub(crate) struct SearchReport {
-    pub(crate) goal: &'static str,
-    pub(crate) score_terms: Vec<&'static str>,
-    pub(crate) method: &'static str,
-    pub(crate) seed: u64,
-    pub(crate) best_variables: BTreeMap<String, f64>,
-    pub(crate) best_score: f64,
-    pub(crate) jump_height_m: Option<f64>,
-    pub(crate) evaluations: usize,
-    pub(crate) rollouts: usize,
-    /// Rollouts of simulated annealing's speculation that the chain did not use.
-    pub(crate) discarded_rollouts: usize,
-    pub(crate) wall_s: f64,
-    pub(crate) evaluations_per_s: f64,
-    pub(crate) interrupted: bool,
-    /// {name: [lo, hi]}: the others re-optimised (a profile); absent with --no-intervals.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub(crate) intervals: Option<BTreeMap<String, [f64; 2]>>,
-    /// {name: [lo, hi]}: the others held at the best point.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub(crate) intervals_others_fixed: Option<BTreeMap<String, [f64; 2]>>,
-    /// The intervals in full (tolerance, open ends, evaluations).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub(crate) profile: Option<search::ProfileResult>,
-    pub(crate) activation_clock: &'static str,
-    pub(crate) hold_s: f64,
-    pub(crate) best_run: analysis::RunSummary,
 }
 
 impl SearchArgs {
@@ -169,21 +140,6 @@ pub(crate) fn with_timings(
     Ok(search::apply(scene, &vars, &x))
 }
 
-pub(crate) fn goal_name(goal: &Goal) -> &'static str {
-    match goal {
-        Goal::Match(_) => "match",
-        Goal::Optimize => "optimize",
-        Goal::Lift(_) => "lift",
-    }
-}
-
-pub(crate) fn goal_terms(goal: &Goal) -> Vec<&'static str> {
-    match goal {
-        Goal::Match(terms) => terms.iter().map(|t| t.name()).collect(),
-        Goal::Optimize | Goal::Lift(_) => Vec::new(),
-    }
-}
-
 /// Runs the profile with a progress bar.
 pub(crate) fn run_profile(
     sc: &squatjump::Scene,
@@ -202,21 +158,7 @@ pub(crate) fn run_profile(
     Ok(r)
 }
 
-pub(crate) type IntervalMaps = (BTreeMap<String, [f64; 2]>, BTreeMap<String, [f64; 2]>);
-
-pub(crate) fn interval_maps(p: &search::ProfileResult) -> IntervalMaps {
-    (
-        p.intervals
-            .iter()
-            .map(|i| (i.name.clone(), i.profile))
-            .collect(),
-        p.intervals
-            .iter()
-            .map(|i| (i.name.clone(), i.fixed))
-            .collect(),
-    )
-}
-
+/// Runs a search, its best run and its profile, and reports them (`match`, `optimize`).
 pub(crate) fn run_search(
     sc: &squatjump::Scene,
     goal: Goal,
@@ -224,10 +166,7 @@ pub(crate) fn run_search(
     initial_activation: bool,
 ) -> anyhow::Result<()> {
     let vars = search::variables(sc, &goal, initial_activation);
-    let mut options = a.options(match goal {
-        Goal::Optimize => 0.2,
-        _ => 0.1,
-    })?;
+    let mut options = a.options(defaults::cooling(&goal))?;
     let resume = match &a.resume {
         None => None,
         Some(path) => {
@@ -268,32 +207,7 @@ pub(crate) fn run_search(
             &a.profile.options(a.seed, threads),
         )?)
     };
-    let maps = profile.as_ref().map(interval_maps);
-    let report = SearchReport {
-        goal: goal_name(&goal),
-        score_terms: goal_terms(&goal),
-        method: options.method.name(),
-        seed: a.seed,
-        best_variables: vars
-            .iter()
-            .zip(&result.best_x)
-            .map(|(v, x)| (v.name.clone(), *x))
-            .collect(),
-        best_score: result.best_score,
-        jump_height_m: best_run.jump_height_m,
-        evaluations: result.evaluations,
-        rollouts: result.rollouts,
-        discarded_rollouts: result.discarded,
-        wall_s: result.wall_s,
-        evaluations_per_s: result.evaluations as f64 / result.wall_s.max(1e-9),
-        interrupted: result.interrupted,
-        intervals: maps.as_ref().map(|m| m.0.clone()),
-        intervals_others_fixed: maps.map(|m| m.1),
-        profile,
-        activation_clock: sc.activation.clock.name(),
-        hold_s: sc.hold_s,
-        best_run,
-    };
+    let report = SearchReport::new(sc, &goal, &vars, &options, &result, best_run, profile);
     let json = serde_json::to_string_pretty(&report)?;
     if let Some(path) = &a.out {
         output::write_atomic(path, json.as_bytes())?;

@@ -59,9 +59,10 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
     };
-    let name = path
-        .file_name()
-        .ok_or_else(|| Error::Output(format!("{}: not a file name", path.display())))?;
+    let name = path.file_name().ok_or_else(|| Error::BadPath {
+        path: path.to_path_buf(),
+        message: "not a file name".into(),
+    })?;
     let tmp = dir.join(format!(
         ".{}.tmp-{}",
         name.to_string_lossy(),
@@ -89,7 +90,7 @@ pub fn run_settings_json(scene: &Scene, summary: &RunSummary) -> Result<Vec<u8>>
         "hold_s": scene.hold_s,
         "summary": summary,
     });
-    serde_json::to_vec_pretty(&v).map_err(|e| Error::Output(format!("JSON: {e}")))
+    serde_json::to_vec_pretty(&v).map_err(|e| Error::internal(format!("JSON: {e}")))
 }
 
 /// The intervals of a profile, one line per variable and version, e.g.
@@ -152,7 +153,7 @@ pub fn intervals_text(
 /// value does not apply, such as `barbell_vy` without a barbell).
 pub fn record_csv(record: &[Sample]) -> Result<Vec<u8>> {
     let mut w = csv::Writer::from_writer(Vec::with_capacity(record.len() * 300));
-    let e = |e: csv::Error| Error::Output(format!("CSV: {e}"));
+    let e = |e: csv::Error| Error::internal(format!("CSV: {e}"));
     w.write_record(CSV_COLUMNS).map_err(e)?;
     let mut row: Vec<String> = Vec::with_capacity(CSV_COLUMNS.len());
     for s in record {
@@ -165,7 +166,7 @@ pub fn record_csv(record: &[Sample]) -> Result<Vec<u8>> {
         w.write_record(&row).map_err(e)?;
     }
     w.into_inner()
-        .map_err(|err| Error::Output(format!("CSV: {}", err.error())))
+        .map_err(|err| Error::internal(format!("CSV: {}", err.error())))
 }
 
 /// One sample's values in the order of [`CSV_COLUMNS`] (`None`: the value does not apply).

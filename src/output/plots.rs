@@ -132,7 +132,7 @@ fn register_font() -> Result<()> {
             .map_err(|_| "the bundled font does not load".to_string())
     })
     .clone()
-    .map_err(Error::Output)
+    .map_err(Error::Internal)
 }
 
 /// The chart as SVG text.
@@ -158,7 +158,7 @@ pub fn png(chart: &Chart, path: &Path) -> Result<()> {
 }
 
 fn plot_error(chart: &Chart, e: String) -> Error {
-    Error::Output(format!("plot `{}`: {e}", chart.name))
+    Error::internal(format!("plot `{}`: {e}", chart.name))
 }
 
 /// Every `stride`-th point, so that at most [`MAX_POINTS`] remain (the last one kept).

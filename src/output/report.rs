@@ -89,7 +89,10 @@ pub fn write_dir_atomic(dir: &Path, fill: impl FnOnce(&Path) -> Result<()>) -> R
     };
     let name = dir
         .file_name()
-        .ok_or_else(|| Error::Output(format!("{}: not a directory name", dir.display())))?
+        .ok_or_else(|| Error::BadPath {
+            path: dir.to_path_buf(),
+            message: "not a directory name".into(),
+        })?
         .to_string_lossy()
         .into_owned();
     let parent = match dir.parent() {
@@ -97,10 +100,10 @@ pub fn write_dir_atomic(dir: &Path, fill: impl FnOnce(&Path) -> Result<()>) -> R
         _ => PathBuf::from("."),
     };
     if dir.exists() && !dir.is_dir() {
-        return Err(Error::Output(format!(
-            "{}: exists and is not a directory",
-            dir.display()
-        )));
+        return Err(Error::BadPath {
+            path: dir.to_path_buf(),
+            message: "exists and is not a directory".into(),
+        });
     }
     std::fs::create_dir_all(&parent).map_err(io(&parent))?;
     let pid = std::process::id();
@@ -160,7 +163,7 @@ pub fn escape(s: &str) -> String {
 
 /// JSON for a `<script type="application/json">` element (no `</` inside).
 fn script_json(v: &impl Serialize) -> Result<String> {
-    let s = serde_json::to_string(v).map_err(|e| Error::Output(format!("JSON: {e}")))?;
+    let s = serde_json::to_string(v).map_err(|e| Error::internal(format!("JSON: {e}")))?;
     Ok(s.replace("</", "<\\/"))
 }
 
@@ -201,7 +204,7 @@ fn write(dir: &Path, name: &str, bytes: &[u8]) -> Result<()> {
 
 fn fill_report(dir: &Path, report: &Report) -> Result<()> {
     let json = serde_json::to_string_pretty(&report.summary_json)
-        .map_err(|e| Error::Output(format!("JSON: {e}")))?;
+        .map_err(|e| Error::internal(format!("JSON: {e}")))?;
     write(dir, "summary.json", json.as_bytes())?;
     let mut csv_files = Vec::new();
     for r in &report.runs {
@@ -234,8 +237,8 @@ fn fill_report(dir: &Path, report: &Report) -> Result<()> {
         });
         svgs.push(svg);
     }
-    let manifest =
-        serde_json::to_string_pretty(&entries).map_err(|e| Error::Output(format!("JSON: {e}")))?;
+    let manifest = serde_json::to_string_pretty(&entries)
+        .map_err(|e| Error::internal(format!("JSON: {e}")))?;
     write(dir, "plots.json", manifest.as_bytes())?;
     let figures: Vec<Figure> = report
         .runs
@@ -412,7 +415,7 @@ mod tests {
         let dir = base.join("report");
         let failing = |tmp: &Path| {
             std::fs::write(tmp.join("half.txt"), b"half").unwrap();
-            Err(Error::Output("boom".into()))
+            Err(Error::internal("boom"))
         };
         assert!(write_dir_atomic(&dir, failing).is_err());
         assert!(!dir.exists());

@@ -128,12 +128,15 @@ pub fn run(
 ) -> Result<LoadsReport> {
     let start = std::time::Instant::now();
     if loads.is_empty() {
-        return Err(Error::Output("no loads given".into()));
+        return Err(Error::option("loads", "give at least one load"));
     }
     for (i, &l) in loads.iter().enumerate() {
         check_load(l)?;
         if loads[..i].contains(&l) {
-            return Err(Error::Output(format!("load {l} kg is given twice")));
+            return Err(Error::option(
+                "loads",
+                format!("load {l} kg is given twice"),
+            ));
         }
     }
     let threads = options.search.threads.max(1);
@@ -142,7 +145,7 @@ pub fn run(
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(outer)
         .build()
-        .map_err(|e| Error::Output(format!("thread pool: {e}")))?;
+        .map_err(|e| Error::internal(format!("thread pool: {e}")))?;
     let done: Vec<AtomicUsize> = loads.iter().map(|_| AtomicUsize::new(0)).collect();
     let report = |i: usize, n: usize| {
         done[i].store(n, Ordering::Relaxed);

@@ -176,8 +176,9 @@ pub fn run(
     check_load(o.start_kg)?;
     check_load(o.max_kg)?;
     if !(o.step_kg > 0.0 && o.resolution_kg > 0.0 && o.step_kg.is_finite()) {
-        return Err(Error::Output(
-            "the step and the resolution must be positive numbers of kg".into(),
+        return Err(Error::option(
+            "step_kg",
+            "the step and the resolution must be positive numbers of kg",
         ));
     }
     let mut lifted: Vec<(Attempt, RolloutResult)> = Vec::new();

@@ -286,7 +286,7 @@ pub fn to_ron(scene: &Scene) -> Result<String> {
         tendons: scene.tendons,
     };
     ron::ser::to_string_pretty(&file, ron::ser::PrettyConfig::default())
-        .map_err(|e| Error::Output(format!("scene as RON: {e}")))
+        .map_err(|e| Error::internal(format!("scene as RON: {e}")))
 }
 
 #[cfg(test)]

@@ -49,7 +49,7 @@ impl SavedResult {
 
     /// The goal it was searched for.
     pub fn goal(&self) -> Result<Goal> {
-        let bad = |m: String| Error::Output(m);
+        let bad = Error::SavedResult;
         match self.goal.as_str() {
             "optimize" => Ok(Goal::Optimize),
             "match" => self
@@ -76,7 +76,7 @@ impl SavedResult {
         vars.iter()
             .map(|v| {
                 self.best_variables.get(&v.name).copied().ok_or_else(|| {
-                    Error::Output(format!("the result has no value for `{}`", v.name))
+                    Error::SavedResult(format!("the result has no value for `{}`", v.name))
                 })
             })
             .collect()
@@ -103,7 +103,7 @@ impl Evaluator<'_> {
     pub(super) fn save(&self) -> Result<()> {
         if let Some((path, _)) = &self.checkpoint {
             let json = serde_json::to_vec(&self.checkpoint_state())
-                .map_err(|e| Error::Output(format!("checkpoint: {e}")))?;
+                .map_err(|e| Error::internal(format!("checkpoint: {e}")))?;
             crate::output::write_atomic(path, &json)?;
         }
         if let Ok(mut t) = self.last_save.lock() {

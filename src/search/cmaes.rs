@@ -51,7 +51,7 @@ pub(super) fn cmaes_search(
     };
     let mut cma = opts
         .build(objective)
-        .map_err(|e| Error::Output(format!("CMA-ES options: {e:?}")))?;
+        .map_err(|e| Error::internal(format!("CMA-ES options: {e:?}")))?;
     // One generation per batch, evaluated in parallel by the crate inside our pool.
     while !this.done() {
         let finished = this.pool.install(|| cma.next_parallel()).is_some();

@@ -127,11 +127,7 @@ pub fn search(
     let mut order = Vec::new();
     if let Some(cp) = &options.resume {
         if cp.fingerprint != fp {
-            return Err(Error::Output(
-                "the checkpoint belongs to another search (scene, goal, method, seed or \
-                 variables differ)"
-                    .into(),
-            ));
+            return Err(Error::CheckpointMismatch);
         }
         for (x, s) in &cp.points {
             let k = key(x);
@@ -144,7 +140,7 @@ pub fn search(
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(options.threads.max(1))
         .build()
-        .map_err(|e| Error::Output(format!("thread pool: {e}")))?;
+        .map_err(|e| Error::internal(format!("thread pool: {e}")))?;
     let ev = Evaluator {
         scene,
         vars,
@@ -193,7 +189,7 @@ pub fn search(
     let (best_x, best_score) = st
         .best
         .clone()
-        .ok_or_else(|| Error::Output("the search evaluated nothing (budget 0?)".into()))?;
+        .ok_or_else(|| Error::option("budget", "the search evaluated nothing (a budget of 0?)"))?;
     Ok(SearchResult {
         best_x,
         best_score,
@@ -206,14 +202,9 @@ pub fn search(
     })
 }
 
-/// N_S when none is given: 10 cycles between step-length adjustments (Corana et al.) when 10
-/// divides `per_variable`, else `per_variable` (one adjustment per temperature).
+/// N_S when none is given: [`super::defaults::cycles`].
 pub fn default_cycles(per_variable: usize) -> usize {
-    if per_variable % 10 == 0 {
-        10
-    } else {
-        per_variable
-    }
+    super::defaults::cycles(per_variable)
 }
 
 /// Refuses settings with which a method would never end or never move: annealing needs at
@@ -221,7 +212,7 @@ pub fn default_cycles(per_variable: usize) -> usize {
 /// temperature, a lookahead of at least 1, a cooling fraction strictly between 0 and 1 and
 /// 0 < t_min < t0; CMA-ES a positive finite step size and a population of at least 2.
 pub fn check_method(method: &Method) -> Result<()> {
-    let bad = |m: String| Err(Error::Output(m));
+    let bad = |option: &'static str, m: String| Err(Error::option(option, m));
     match *method {
         Method::Grid { .. } => Ok(()),
         Method::Annealing {
@@ -233,38 +224,42 @@ pub fn check_method(method: &Method) -> Result<()> {
             lookahead,
         } => {
             if per_variable == 0 {
-                return bad("--sa-per-variable must be at least 1".into());
+                return bad("per_variable", "must be at least 1".into());
             }
             if cycles == 0 || per_variable % cycles != 0 {
-                return bad(format!(
-                    "--sa-cycles must be at least 1 and divide --sa-per-variable \
-                     ({per_variable}), got {cycles}"
-                ));
+                return bad(
+                    "cycles",
+                    format!(
+                        "must be at least 1 and divide per_variable ({per_variable}), got {cycles}"
+                    ),
+                );
             }
             if lookahead == 0 {
-                return bad("--sa-lookahead must be at least 1".into());
+                return bad("lookahead", "must be at least 1".into());
             }
             if !(cooling > 0.0 && cooling < 1.0) {
-                return bad(format!(
-                    "--sa-cooling must be between 0 and 1 (exclusive), got {cooling}"
-                ));
+                return bad(
+                    "cooling",
+                    format!("must be between 0 and 1 (exclusive), got {cooling}"),
+                );
             }
             if !(t_min > 0.0 && t_min.is_finite()) {
-                return bad(format!("--sa-t-min must be positive, got {t_min}"));
+                return bad("t_min", format!("must be positive, got {t_min}"));
             }
             if !(t0.is_finite() && t0 > t_min) {
-                return bad(format!(
-                    "--sa-t0 must be finite and above --sa-t-min ({t_min}), got {t0}"
-                ));
+                return bad(
+                    "t0",
+                    format!("must be finite and above t_min ({t_min}), got {t0}"),
+                );
             }
             Ok(())
         }
         Method::Cmaes { population, sigma } => {
             if !(sigma > 0.0 && sigma.is_finite()) {
-                return bad(format!("--sigma must be positive, got {sigma}"));
+                return bad("sigma", format!("must be positive, got {sigma}"));
             }
             if population.is_some_and(|p| p < 2) {
-                return bad("--population must be at least 2".into());
+                return bad("population", "must be at least 2".into());
             }
             Ok(())
         }

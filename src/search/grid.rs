@@ -40,11 +40,14 @@ pub(super) fn grid(
     let axes = grid_axes(scene, vars, step, window);
     let total: usize = axes.iter().map(|a| a.len()).product();
     if total > ev.budget {
-        return Err(Error::Output(format!(
-            "the grid has {total} points, over the budget of {}: narrow it (--window-ms, \
-             --grid-step-ms) or raise --budget",
-            ev.budget
-        )));
+        return Err(Error::option(
+            "budget",
+            format!(
+                "the grid has {total} points, over the budget of {}: narrow it (the window, \
+                 the step) or raise the budget",
+                ev.budget
+            ),
+        ));
     }
     const BATCH: usize = 256;
     let mut index = vec![0usize; axes.len()];

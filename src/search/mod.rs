@@ -12,12 +12,14 @@
 pub mod annealing;
 mod checkpoint;
 mod cmaes;
+pub mod defaults;
 mod driver;
 mod evaluator;
 mod grid;
 pub mod lift;
 mod objective;
 pub mod profile;
+mod report;
 mod variables;
 
 pub use crate::scene::ScoreTerm;
@@ -25,5 +27,6 @@ pub use checkpoint::{fingerprint, Checkpoint, SavedResult};
 pub use driver::{check_method, default_cycles, search, Method, SearchOptions, SearchResult};
 pub use objective::{check_targets, match_score, score, term_values, FAILURE_SCORE};
 pub use profile::{profile, Interval, ProfileOptions, ProfileResult};
+pub use report::{goal_name, goal_terms, interval_maps, named_values, ProfileReport, SearchReport};
 use variables::snap;
 pub use variables::{apply, current, variables, Goal, Part, Variable};

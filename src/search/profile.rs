@@ -94,17 +94,17 @@ pub fn profile(
 ) -> Result<ProfileResult> {
     let start = std::time::Instant::now();
     if best_x.len() != vars.len() {
-        return Err(Error::Output(format!(
+        return Err(Error::internal(format!(
             "the profile needs {} values, got {}",
             vars.len(),
             best_x.len()
         )));
     }
     if !(options.tolerance.is_finite() && options.tolerance > 0.0) {
-        return Err(Error::Output(format!(
-            "the interval tolerance must be a number > 0, got {}",
-            options.tolerance
-        )));
+        return Err(Error::option(
+            "tolerance",
+            format!("must be a number > 0, got {}", options.tolerance),
+        ));
     }
     let which: Vec<usize> = options
         .only
@@ -114,7 +114,7 @@ pub fn profile(
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(options.threads.max(1))
         .build()
-        .map_err(|e| Error::Output(format!("thread pool: {e}")))?;
+        .map_err(|e| Error::internal(format!("thread pool: {e}")))?;
     let done = std::sync::atomic::AtomicUsize::new(0);
     let level = best_score + options.tolerance;
     let walks: Vec<Result<Walk>> = pool.install(|| {

@@ -14,10 +14,10 @@ use crate::error::{Error, Result};
 use crate::model::Model;
 use crate::predict::{self, loads};
 use crate::rollout::{simulate, RolloutOptions, StopAt};
-use crate::search::{self, Goal, Method, SearchOptions};
+use crate::search::{self, defaults, Goal, Method, ProfileReport, SearchOptions, SearchReport};
 
 /// The library method of a sweep file's method; `default_cooling` is simulated annealing's
-/// cooling when the file gives none (0.1 matching, 0.2 otherwise, as the commands).
+/// cooling when the file gives none ([`defaults::cooling`] of the goal, as the commands).
 pub fn method(m: &MethodSpec, default_cooling: f64) -> Method {
     match *m {
         MethodSpec::Cmaes { population, sigma } => Method::Cmaes {
@@ -56,7 +56,7 @@ pub struct PointCheckpoint {
 }
 
 fn to_value<T: serde::Serialize>(v: &T) -> Result<Value> {
-    serde_json::to_value(v).map_err(|e| Error::Output(format!("JSON: {e}")))
+    serde_json::to_value(v).map_err(|e| Error::internal(format!("JSON: {e}")))
 }
 
 /// Removes every `wall_s`, `evaluations_per_s` and `rollouts` from a result: timings differ
@@ -116,7 +116,7 @@ fn run_search(
 ) -> Result<Value> {
     let vars = search::variables(sc, &goal, initial_activation);
     let result = match search::search(sc, &vars, &goal, &options, &|_, _| {}) {
-        Err(Error::Output(m)) if m.contains("another search") && options.resume.is_some() => {
+        Err(Error::CheckpointMismatch) if options.resume.is_some() => {
             let mut fresh = options.clone();
             fresh.resume = None;
             search::search(sc, &vars, &goal, &fresh, &|_, _| {})?
@@ -126,22 +126,7 @@ fn run_search(
     let best_scene = search::apply(sc, &vars, &result.best_x);
     let best = simulate(&Model::try_build(&best_scene)?, RolloutOptions::landing());
     let best_run = analysis::summarize(&best);
-    let (goal_name, terms): (&str, Vec<&str>) = match &goal {
-        Goal::Match(t) => ("match", t.iter().map(|t| t.name()).collect()),
-        Goal::Optimize => ("optimize", Vec::new()),
-        Goal::Lift(_) => ("lift", Vec::new()),
-    };
-    Ok(serde_json::json!({
-        "goal": goal_name,
-        "score_terms": terms,
-        "method": options.method.name(),
-        "seed": options.seed,
-        "best_variables": predict::named(&vars, &result.best_x),
-        "best_score": result.best_score,
-        "jump_height_m": best_run.jump_height_m,
-        "evaluations": result.evaluations,
-        "best_run": to_value(&best_run)?,
-    }))
+    SearchReport::new(sc, &goal, &vars, &options, &result, best_run, None).point_value()
 }
 
 /// Points of a `match`/`optimize` search answered from the checkpoint of an earlier, killed
@@ -189,9 +174,14 @@ pub fn run_point(
             budget,
             score,
         } => {
-            let terms = score_terms(&sc, score).map_err(Error::Output)?;
+            let terms = score_terms(&sc, score).map_err(|m| Error::option("score", m))?;
             search::check_targets(&sc, &terms)?;
-            let o = search_options(method(m, 0.1), point.seed, *budget, checkpoint)?;
+            let o = search_options(
+                method(m, defaults::MATCH_COOLING),
+                point.seed,
+                *budget,
+                checkpoint,
+            )?;
             run_search(&sc, Goal::Match(terms), o, false)?
         }
         Action::Optimize {
@@ -199,7 +189,12 @@ pub fn run_point(
             budget,
             initial_activation,
         } => {
-            let o = search_options(method(m, 0.2), point.seed, *budget, checkpoint)?;
+            let o = search_options(
+                method(m, defaults::OPTIMIZE_COOLING),
+                point.seed,
+                *budget,
+                checkpoint,
+            )?;
             run_search(&sc, Goal::Optimize, o, *initial_activation)?
         }
         Action::Loads {
@@ -208,7 +203,12 @@ pub fn run_point(
             budget,
         } => {
             let options = loads::LoadsOptions {
-                search: search_options(method(m, 0.2), point.seed, *budget, None)?,
+                search: search_options(
+                    method(m, defaults::OPTIMIZE_COOLING),
+                    point.seed,
+                    *budget,
+                    None,
+                )?,
                 checkpoints: checkpoint.map(|c| predict::Checkpoints {
                     dir: c.path.clone(),
                     every_s: c.every_s,
@@ -227,7 +227,7 @@ pub fn run_point(
         } => {
             let goal = match goal {
                 ProfileGoal::Match => {
-                    let terms = score_terms(&sc, score).map_err(Error::Output)?;
+                    let terms = score_terms(&sc, score).map_err(|m| Error::option("score", m))?;
                     search::check_targets(&sc, &terms)?;
                     Goal::Match(terms)
                 }
@@ -246,29 +246,7 @@ pub fn run_point(
                 threads: 1,
             };
             let p = search::profile(&sc, &vars, &goal, &x, best_score, &options, &|_, _| {})?;
-            let (goal_name, terms): (&str, Vec<&str>) = match &goal {
-                Goal::Match(t) => ("match", t.iter().map(|t| t.name()).collect()),
-                _ => ("optimize", Vec::new()),
-            };
-            let profiled: std::collections::BTreeMap<String, [f64; 2]> = p
-                .intervals
-                .iter()
-                .map(|i| (i.name.clone(), i.profile))
-                .collect();
-            let fixed: std::collections::BTreeMap<String, [f64; 2]> = p
-                .intervals
-                .iter()
-                .map(|i| (i.name.clone(), i.fixed))
-                .collect();
-            serde_json::json!({
-                "goal": goal_name,
-                "score_terms": terms,
-                "best_variables": predict::named(&vars, &x),
-                "best_score": best_score,
-                "intervals": profiled,
-                "intervals_others_fixed": fixed,
-                "profile": to_value(&p)?,
-            })
+            ProfileReport::new(&sc, &goal, &vars, &x, best_score, p).point_value()?
         }
     };
     strip_timings(&mut v);

@@ -7,6 +7,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
+use crate::search::defaults;
 
 /// A sweep file as written (`sweeps/*.ron`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -182,31 +183,31 @@ impl Default for MethodSpec {
 }
 
 fn default_population() -> usize {
-    24
+    defaults::POPULATION
 }
 fn default_sigma() -> f64 {
-    0.3
+    defaults::SIGMA
 }
 fn default_t0() -> f64 {
-    10.0
+    defaults::T0
 }
 fn default_per_variable() -> usize {
-    50
+    defaults::PER_VARIABLE
 }
 fn default_t_min() -> f64 {
-    0.01
+    defaults::T_MIN
 }
 fn default_step_ms() -> u32 {
-    1
+    defaults::GRID_STEP_MS
 }
 fn default_tolerance() -> f64 {
-    0.5
+    defaults::INTERVAL_TOLERANCE
 }
 fn default_profile_step_ms() -> u32 {
-    8
+    defaults::PROFILE_STEP_MS
 }
 fn default_profile_budget() -> usize {
-    80
+    defaults::PROFILE_BUDGET
 }
 
 /// What a profile measures the score of.

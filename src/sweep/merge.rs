@@ -124,7 +124,7 @@ pub fn csv(t: &Table) -> Result<Vec<u8>> {
     header.push("status".into());
     header.extend(t.record.iter().cloned());
     header.push("error".into());
-    let err = |e: csv::Error| Error::Output(format!("CSV: {e}"));
+    let err = |e: csv::Error| Error::internal(format!("CSV: {e}"));
     w.write_record(&header).map_err(err)?;
     for r in &t.rows {
         let mut line = vec![r.index.to_string(), r.seed.to_string()];
@@ -138,7 +138,7 @@ pub fn csv(t: &Table) -> Result<Vec<u8>> {
         w.write_record(&line).map_err(err)?;
     }
     w.into_inner()
-        .map_err(|e| Error::Output(format!("CSV: {e}")))
+        .map_err(|e| Error::internal(format!("CSV: {e}")))
 }
 
 /// Where [`fn@write`] puts the tables.
@@ -151,7 +151,7 @@ pub fn write(dir: &Path) -> Result<Table> {
     let t = collect(dir)?;
     let (c, j) = table_paths(dir);
     write_atomic(&c, &csv(&t)?)?;
-    let json = serde_json::to_vec_pretty(&t).map_err(|e| Error::Output(format!("JSON: {e}")))?;
+    let json = serde_json::to_vec_pretty(&t).map_err(|e| Error::internal(format!("JSON: {e}")))?;
     write_atomic(&j, &json)?;
     Ok(t)
 }
@@ -184,18 +184,24 @@ fn distinct(values: impl Iterator<Item = f64>) -> Vec<f64> {
 /// `ok`, or whose value is not a number, are left out.
 pub fn sensitivity_chart(t: &Table, spec: &PlotSpec) -> Result<Chart> {
     let c = t.record.iter().position(|r| *r == spec.y).ok_or_else(|| {
-        Error::Output(format!(
-            "--plot `{}`: not a recorded column; the table has {}",
-            spec.y,
-            t.record.join(", ")
-        ))
+        Error::option(
+            "plot",
+            format!(
+                "`{}`: not a recorded column; the table has {}",
+                spec.y,
+                t.record.join(", ")
+            ),
+        )
     })?;
     let param = |name: &str| {
         t.parameters.iter().position(|p| p == name).ok_or_else(|| {
-            Error::Output(format!(
-                "`{name}`: not a parameter of the sweep; it has {}",
-                t.parameters.join(", ")
-            ))
+            Error::option(
+                "plot",
+                format!(
+                    "`{name}`: not a parameter of the sweep; it has {}",
+                    t.parameters.join(", ")
+                ),
+            )
         })
     };
     let pick = |given: &Option<String>, default: usize| -> Result<Option<usize>> {
@@ -204,7 +210,7 @@ pub fn sensitivity_chart(t: &Table, spec: &PlotSpec) -> Result<Chart> {
             None => Ok((default < t.parameters.len()).then_some(default)),
         }
     };
-    let x = pick(&spec.x, 0)?.ok_or_else(|| Error::Output("the sweep varies nothing".into()))?;
+    let x = pick(&spec.x, 0)?.ok_or_else(|| Error::option("plot", "the sweep varies nothing"))?;
     let series = if spec.x.is_some() && spec.series.is_none() {
         None
     } else {
@@ -226,10 +232,13 @@ pub fn sensitivity_chart(t: &Table, spec: &PlotSpec) -> Result<Chart> {
         .filter_map(|r| Some((r, num(r, x)?, r.record[c].as_f64()?)))
         .collect();
     if rows.is_empty() {
-        return Err(Error::Output(format!(
-            "--plot `{}`: no point has numbers for `{}` and `{}`",
-            spec.y, t.parameters[x], spec.y
-        )));
+        return Err(Error::option(
+            "plot",
+            format!(
+                "`{}`: no point has numbers for `{}` and `{}`",
+                spec.y, t.parameters[x], spec.y
+            ),
+        ));
     }
     let levels = |j: Option<usize>| match j {
         Some(j) => distinct(rows.iter().filter_map(|(r, _, _)| num(r, j)))

@@ -403,13 +403,13 @@ fn check_action(path: &Path, action: &Action, base: &Scene) -> Result<()> {
             score,
         } => {
             check_budget(*budget)?;
-            check_method(method, 0.1)?;
+            check_method(method, crate::search::defaults::MATCH_COOLING)?;
             let terms = score_terms(base, score).map_err(|m| bad("score", m))?;
             crate::search::check_targets(base, &terms).map_err(|e| bad("score", e.to_string()))?;
         }
         Action::Optimize { method, budget, .. } => {
             check_budget(*budget)?;
-            check_method(method, 0.2)?;
+            check_method(method, crate::search::defaults::OPTIMIZE_COOLING)?;
         }
         Action::Loads {
             loads,
@@ -426,7 +426,7 @@ fn check_action(path: &Path, action: &Action, base: &Scene) -> Result<()> {
                     return Err(bad("loads", format!("load {l} kg is given twice")));
                 }
             }
-            check_method(method, 0.2)?;
+            check_method(method, crate::search::defaults::OPTIMIZE_COOLING)?;
         }
         Action::Profile {
             goal,

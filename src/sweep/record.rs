@@ -2,6 +2,7 @@
 //! when the sweep file names none.
 
 use super::file::Action;
+use crate::search::{ProfileReport, SearchReport};
 
 /// The top-level result keys each action can record (what `record` may start with).
 pub fn result_keys(action: &Action) -> &'static [&'static str] {
@@ -28,17 +29,7 @@ pub fn result_keys(action: &Action) -> &'static [&'static str] {
         "flight_time_s",
         "flight_height_m",
     ];
-    const SEARCH: &[&str] = &[
-        "goal",
-        "score_terms",
-        "method",
-        "seed",
-        "best_variables",
-        "best_score",
-        "jump_height_m",
-        "evaluations",
-        "best_run",
-    ];
+    const SEARCH: &[&str] = &SearchReport::POINT_KEYS;
     const LOADS: &[&str] = &[
         "points",
         "b0_m",
@@ -62,15 +53,7 @@ pub fn result_keys(action: &Action) -> &'static [&'static str] {
         "seed",
         "budget",
     ];
-    const PROFILE: &[&str] = &[
-        "goal",
-        "score_terms",
-        "best_variables",
-        "best_score",
-        "intervals",
-        "intervals_others_fixed",
-        "profile",
-    ];
+    const PROFILE: &[&str] = &ProfileReport::POINT_KEYS;
     match action {
         Action::Run { .. } => RUN,
         Action::Match { .. } | Action::Optimize { .. } => SEARCH,

@@ -133,20 +133,18 @@ pub fn prepare(dir: &Path, plan: &Plan) -> Result<()> {
     if path.exists() {
         let m = read_manifest(dir)?;
         if m.fingerprint != plan.fingerprint {
-            return Err(Error::Output(format!(
-                "{}: holds the results of another sweep (`{}`, fingerprint {}; this sweep is \
-                 `{}`, {}): give another --out",
-                dir.display(),
-                m.name,
-                m.fingerprint,
-                plan.file.name,
-                plan.fingerprint
-            )));
+            return Err(Error::OtherSweep {
+                dir: dir.to_path_buf(),
+                message: format!(
+                    "`{}`, fingerprint {}; this sweep is `{}`, {}",
+                    m.name, m.fingerprint, plan.file.name, plan.fingerprint
+                ),
+            });
         }
         return Ok(());
     }
     let text = serde_json::to_vec_pretty(&Manifest::of(plan))
-        .map_err(|e| Error::Output(format!("JSON: {e}")))?;
+        .map_err(|e| Error::internal(format!("JSON: {e}")))?;
     write_atomic(&path, &text)
 }
 
@@ -222,7 +220,7 @@ pub fn run_and_write(
         wall_s: start.elapsed().as_secs_f64(),
         resumed_points: resumed,
     };
-    let text = serde_json::to_vec_pretty(&r).map_err(|e| Error::Output(format!("JSON: {e}")))?;
+    let text = serde_json::to_vec_pretty(&r).map_err(|e| Error::internal(format!("JSON: {e}")))?;
     write_atomic(&point_path(dir, point.index), &text)?;
     if cp_path.is_dir() {
         let _ = std::fs::remove_dir_all(&cp_path);
@@ -262,7 +260,7 @@ pub fn run_shard(
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads.max(1))
         .build()
-        .map_err(|e| Error::Output(format!("thread pool: {e}")))?;
+        .map_err(|e| Error::internal(format!("thread pool: {e}")))?;
     let results: Vec<Result<PointResult>> = pool.install(|| {
         todo.par_iter()
             .map(|p| {
