@@ -84,15 +84,7 @@ pub fn load_options(
         if let Some(from) = &c.resume_from {
             let path = checkpoint_file(from, load_kg);
             if path.exists() {
-                let text = std::fs::read_to_string(&path).map_err(|source| Error::Io {
-                    path: path.clone(),
-                    source,
-                })?;
-                let cp: Checkpoint =
-                    serde_json::from_str(&text).map_err(|e| Error::NotACheckpoint {
-                        path: path.clone(),
-                        message: e.to_string(),
-                    })?;
+                let cp = Checkpoint::read(&path)?;
                 o.resume = Some(cp);
             }
         }

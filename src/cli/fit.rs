@@ -185,7 +185,7 @@ pub fn fit_torque(a: &FitArgs) -> anyhow::Result<()> {
         FitModelArg::B => FitModel::B,
     };
     // Display only: the I/O error's source is already in its message.
-    let mut points = fit::data::read_points(&a.data).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let mut points = fit::data::read_points(&a.data)?;
     let correction = match (a.crank_correction, &a.crank_quadratic) {
         (Some(CrankArg::Hip), _) => Some(CrankCorrection::HIP),
         (Some(CrankArg::Knee), _) => Some(CrankCorrection::KNEE),
@@ -313,8 +313,7 @@ pub fn subject(a: &SubjectArgs) -> anyhow::Result<()> {
         },
         scale_inertias: a.scale_inertias,
     };
-    let template =
-        squatjump::scene::load_subject(&a.generators_from).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let template = squatjump::scene::load_subject(&a.generators_from)?;
     let s = subject_builder::build(&anthro, &template, &a.name)?;
     let text = subject_builder::to_ron(&s, &anthro, &a.generators_from.display().to_string())?;
     output::write_atomic(&a.out, text.as_bytes())?;

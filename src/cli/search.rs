@@ -167,24 +167,16 @@ pub(crate) fn run_search(
 ) -> anyhow::Result<()> {
     let vars = search::variables(sc, &goal, initial_activation);
     let mut options = a.options(defaults::cooling(&goal))?;
-    let resume = match &a.resume {
-        None => None,
-        Some(path) => {
-            let text = std::fs::read_to_string(path)
-                .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
-            Some(
-                serde_json::from_str::<search::Checkpoint>(&text)
-                    .map_err(|e| anyhow::anyhow!("{}: not a checkpoint: {e}", path.display()))?,
-            )
-        }
-    };
+    options.resume = a
+        .resume
+        .as_deref()
+        .map(search::Checkpoint::read)
+        .transpose()?;
     options.checkpoint = a
         .checkpoint
         .clone()
         .or_else(|| a.resume.clone())
         .map(|p| (p, a.checkpoint_every_s));
-    options.resume = resume;
-    let threads = options.threads;
     let bar = progress(a.budget as u64, "evaluations");
     let result = search::search(sc, &vars, &goal, &options, &|n, best| {
         bar.set_position(n as u64);
@@ -204,7 +196,7 @@ pub(crate) fn run_search(
             &goal,
             &result.best_x,
             result.best_score,
-            &a.profile.options(a.seed, threads),
+            &a.profile.options(a.seed, options.threads),
         )?)
     };
     let report = SearchReport::new(sc, &goal, &vars, &options, &result, best_run, profile);
@@ -215,84 +207,17 @@ pub(crate) fn run_search(
     if let Some(path) = &a.write_scene {
         output::write_atomic(path, squatjump::scene::to_ron(&best_scene)?.as_bytes())?;
     }
+    let best = BestRun {
+        scene: &best_scene,
+        result: &best,
+    };
     if let Some(dir) = &a.report {
-        let measured = squatjump::scene::load_measured_grf(&best_scene)?;
-        let what = goal_name(&goal);
-        let mut notes = vec![format!(
-            "{} by {}, seed {}: {} evaluations, best score {:.4}",
-            what, report.method, a.seed, report.evaluations, report.best_score
-        )];
-        notes.extend(
-            report
-                .best_variables
-                .iter()
-                .map(|(k, v)| format!("{k} = {v:.4}")),
-        );
-        let score = match goal {
-            Goal::Match(_) => "deg",
-            Goal::Optimize => "-h in cm",
-            Goal::Lift(_) => "deg / cm from standing",
-        };
-        output::report::write_report(
-            dir,
-            &output::report::Report {
-                title: format!("{} — {what}, best run", sc.name),
-                notes,
-                runs: vec![output::report::ReportRun {
-                    label: "best",
-                    scene: &best_scene,
-                    result: &best,
-                }],
-                measured_grf: measured.as_ref(),
-                summary_json: serde_json::to_value(&report)?,
-                history: Some(output::report::Convergence {
-                    history: &result.history,
-                    evaluations: result.evaluations,
-                    score: score.to_string(),
-                }),
-                extra_charts: Vec::new(),
-            },
-        )?;
+        write_search_report(dir, sc, &goal, &report, &best, &result)?;
     }
     if a.json {
         println!("{json}");
     } else {
-        let kind = match goal {
-            Goal::Match(_) => "matching (score in deg-equivalents, docs/model.md §10)",
-            Goal::Optimize => {
-                "jump-height optimisation (score: -h in cm, 10 cm off per limit violation)"
-            }
-            Goal::Lift(_) => "lift (distance from standing, docs/model.md §13)",
-        };
-        println!(
-            "{} — {kind} by {}, seed {}{}",
-            sc.name,
-            report.method,
-            a.seed,
-            if result.interrupted {
-                " (interrupted: resume from the checkpoint)"
-            } else {
-                ""
-            }
-        );
-        println!(
-            "  {} evaluations ({} rollouts) in {:.2} s, {:.0} evaluations/s, {threads} thread(s)",
-            report.evaluations, report.rollouts, report.wall_s, report.evaluations_per_s
-        );
-        println!("  best score {:.4}", report.best_score);
-        for (v, x) in vars.iter().zip(&result.best_x) {
-            match v.part {
-                p if p.is_level() => println!("  {:<16} {:>8.3}", v.name, x),
-                _ => println!("  {:<16} {:>8.1} ms", v.name, x * 1e3),
-            }
-        }
-        if let Some(p) = &report.profile {
-            print!("{}", output::intervals_text(p, &vars));
-        }
-        print!(
-            "{}",
-            output::human_summary(&best_scene, &report.best_run, &analysis::extras(&best))
-        );
+        print_search(sc, &goal, &report, &vars, &best, options.threads);
     }
     if !result.interrupted {
         require_jump(
@@ -301,4 +226,108 @@ pub(crate) fn run_search(
         )?;
     }
     Ok(())
+}
+
+/// The best point's scene and its run to landing.
+struct BestRun<'a> {
+    scene: &'a squatjump::Scene,
+    result: &'a squatjump::RolloutResult,
+}
+
+/// `--report DIR` of a search: the best run's plots and figure, and the convergence curve.
+fn write_search_report(
+    dir: &std::path::Path,
+    sc: &squatjump::Scene,
+    goal: &Goal,
+    report: &SearchReport,
+    best: &BestRun,
+    result: &search::SearchResult,
+) -> anyhow::Result<()> {
+    let measured = squatjump::scene::load_measured_grf(best.scene)?;
+    let what = goal_name(goal);
+    let mut notes = vec![format!(
+        "{} by {}, seed {}: {} evaluations, best score {:.4}",
+        what, report.method, report.seed, report.evaluations, report.best_score
+    )];
+    notes.extend(
+        report
+            .best_variables
+            .iter()
+            .map(|(k, v)| format!("{k} = {v:.4}")),
+    );
+    let score = match goal {
+        Goal::Match(_) => "deg",
+        Goal::Optimize => "-h in cm",
+        Goal::Lift(_) => "deg / cm from standing",
+    };
+    output::report::write_report(
+        dir,
+        &output::report::Report {
+            title: format!("{} — {what}, best run", sc.name),
+            notes,
+            runs: vec![output::report::ReportRun {
+                label: "best",
+                scene: best.scene,
+                result: best.result,
+            }],
+            measured_grf: measured.as_ref(),
+            summary_json: serde_json::to_value(report)?,
+            history: Some(output::report::Convergence {
+                history: &result.history,
+                evaluations: result.evaluations,
+                score: score.to_string(),
+            }),
+            extra_charts: Vec::new(),
+        },
+    )?;
+    Ok(())
+}
+
+/// The human summary of a search: the method, the effort, the best point, its intervals
+/// and its run.
+fn print_search(
+    sc: &squatjump::Scene,
+    goal: &Goal,
+    report: &SearchReport,
+    vars: &[search::Variable],
+    best: &BestRun,
+    threads: usize,
+) {
+    let kind = match goal {
+        Goal::Match(_) => "matching (score in deg-equivalents, docs/model.md §10)",
+        Goal::Optimize => {
+            "jump-height optimisation (score: -h in cm, 10 cm off per limit violation)"
+        }
+        Goal::Lift(_) => "lift (distance from standing, docs/model.md §13)",
+    };
+    println!(
+        "{} — {kind} by {}, seed {}{}",
+        sc.name,
+        report.method,
+        report.seed,
+        if report.interrupted {
+            " (interrupted: resume from the checkpoint)"
+        } else {
+            ""
+        }
+    );
+    println!(
+        "  {} evaluations ({} rollouts) in {:.2} s, {:.0} evaluations/s, {threads} thread(s)",
+        report.evaluations, report.rollouts, report.wall_s, report.evaluations_per_s
+    );
+    println!("  best score {:.4}", report.best_score);
+    for v in vars {
+        let x = report.best_variables[&v.name];
+        match v.part {
+            p if p.is_level() => println!("  {:<16} {:>8.3}", v.name, x),
+            _ => println!("  {:<16} {:>8.1} ms", v.name, x * 1e3),
+        }
+    }
+    if let Some(p) = &report.profile {
+        print!("{}", output::intervals_text(p, vars));
+    }
+    print!(
+        "{}",
+        output::human_summary(best.scene, &report.best_run, &analysis::extras(best.result))
+    );
 }

@@ -22,6 +22,21 @@ pub struct Checkpoint {
     pub points: Vec<(Vec<f64>, f64)>,
 }
 
+impl Checkpoint {
+    /// Reads a checkpoint file ([`Error::Io`] if it cannot be read, [`Error::NotACheckpoint`]
+    /// if it is not one).
+    pub fn read(path: &std::path::Path) -> Result<Checkpoint> {
+        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        serde_json::from_str(&text).map_err(|e| Error::NotACheckpoint {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        })
+    }
+}
+
 /// The part of a saved `match` / `optimize` JSON result that names a point: its goal, its
 /// score terms and its best variables (for `squatjump profile --timings-from`).
 #[derive(Debug, Clone, Deserialize)]

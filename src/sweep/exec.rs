@@ -146,29 +146,7 @@ pub fn run_point(
 ) -> Result<Value> {
     let sc = plan.scene(point)?;
     let mut v = match &plan.file.action {
-        Action::Run { until } => {
-            let stop = match until {
-                Until::ToeOff => StopAt::ToeOff,
-                Until::Landing => StopAt::Landing,
-                Until::End => StopAt::End,
-            };
-            let measured = crate::scene::load_measured_grf(&sc)?;
-            let result = simulate(
-                &Model::try_build(&sc)?,
-                RolloutOptions {
-                    stop,
-                    ..RolloutOptions::default()
-                },
-            );
-            let summary = analysis::summarize_against(&result, measured.as_ref());
-            let extras = analysis::extras(&result);
-            let mut v = to_value(&summary)?;
-            if let Value::Object(m) = &mut v {
-                m.insert("flight_time_s".into(), to_value(&extras.flight_time_s)?);
-                m.insert("flight_height_m".into(), to_value(&extras.flight_height_m)?);
-            }
-            v
-        }
+        Action::Run { until } => run_value(&sc, *until)?,
         Action::Match {
             method: m,
             budget,
@@ -217,40 +195,72 @@ pub fn run_point(
             };
             to_value(&loads::run(&sc, list, &options, &|_| {})?)?
         }
-        Action::Profile {
-            goal,
-            score,
-            tolerance,
-            step_ms,
-            budget,
-            span_ms,
-        } => {
-            let goal = match goal {
-                ProfileGoal::Match => {
-                    let terms = score_terms(&sc, score).map_err(|m| Error::option("score", m))?;
-                    search::check_targets(&sc, &terms)?;
-                    Goal::Match(terms)
-                }
-                ProfileGoal::Optimize => Goal::Optimize,
-            };
-            let vars = search::variables(&sc, &goal, false);
-            let x = search::current(&sc, &vars);
-            let best_score = search::score(&sc, &vars, &goal, &x);
-            let options = search::ProfileOptions {
-                tolerance: *tolerance,
-                step: *step_ms,
-                inner_budget: *budget,
-                span: span_ms.map(|ms| ms * 1e-3),
-                only: None,
-                seed: point.seed,
-                threads: 1,
-            };
-            let p = search::profile(&sc, &vars, &goal, &x, best_score, &options, &|_, _| {})?;
-            ProfileReport::new(&sc, &goal, &vars, &x, best_score, p).point_value()?
-        }
+        Action::Profile { .. } => profile_value(&sc, &plan.file.action, point.seed)?,
     };
     strip_timings(&mut v);
     Ok(v)
+}
+
+/// The result of a `Run` point: the summary of `run --json` and the flight.
+fn run_value(sc: &crate::scene::Scene, until: Until) -> Result<Value> {
+    let stop = match until {
+        Until::ToeOff => StopAt::ToeOff,
+        Until::Landing => StopAt::Landing,
+        Until::End => StopAt::End,
+    };
+    let measured = crate::scene::load_measured_grf(sc)?;
+    let result = simulate(
+        &Model::try_build(sc)?,
+        RolloutOptions {
+            stop,
+            ..RolloutOptions::default()
+        },
+    );
+    let summary = analysis::summarize_against(&result, measured.as_ref());
+    let extras = analysis::extras(&result);
+    let mut v = to_value(&summary)?;
+    if let Value::Object(m) = &mut v {
+        m.insert("flight_time_s".into(), to_value(&extras.flight_time_s)?);
+        m.insert("flight_height_m".into(), to_value(&extras.flight_height_m)?);
+    }
+    Ok(v)
+}
+
+/// The result of a `Profile` point: the profile of the scene's own timings.
+fn profile_value(sc: &crate::scene::Scene, action: &Action, seed: u64) -> Result<Value> {
+    let Action::Profile {
+        goal,
+        score,
+        tolerance,
+        step_ms,
+        budget,
+        span_ms,
+    } = action
+    else {
+        return Err(Error::internal("a profile point of another action"));
+    };
+    let goal = match goal {
+        ProfileGoal::Match => {
+            let terms = score_terms(sc, score).map_err(|m| Error::option("score", m))?;
+            search::check_targets(sc, &terms)?;
+            Goal::Match(terms)
+        }
+        ProfileGoal::Optimize => Goal::Optimize,
+    };
+    let vars = search::variables(sc, &goal, false);
+    let x = search::current(sc, &vars);
+    let best_score = search::score(sc, &vars, &goal, &x);
+    let options = search::ProfileOptions {
+        tolerance: *tolerance,
+        step: *step_ms,
+        inner_budget: *budget,
+        span: span_ms.map(|ms| ms * 1e-3),
+        only: None,
+        seed,
+        threads: 1,
+    };
+    let p = search::profile(sc, &vars, &goal, &x, best_score, &options, &|_, _| {})?;
+    ProfileReport::new(sc, &goal, &vars, &x, best_score, p).point_value()
 }
 
 /// The value at a dotted path of a result (`angles_toe_off_rad.knee`, `points.0.load_kg`);
