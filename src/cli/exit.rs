@@ -23,7 +23,7 @@ pub(crate) fn error_line(e: &anyhow::Error) -> String {
 }
 
 /// The library's options and the flags that set them, where the names differ.
-const FLAGS: [(&str, &str); 13] = [
+const FLAGS: [(&str, &str); 14] = [
     ("per_variable", "--sa-per-variable"),
     ("cycles", "--sa-cycles"),
     ("lookahead", "--sa-lookahead"),
@@ -37,6 +37,7 @@ const FLAGS: [(&str, &str); 13] = [
     ("sigma", "--sigma"),
     ("population", "--population"),
     ("loads", "--loads"),
+    ("plot", "--plot"),
 ];
 
 /// The command-line flag of a library option (the option itself if no flag sets it).

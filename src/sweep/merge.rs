@@ -180,10 +180,18 @@ fn distinct(values: impl Iterator<Item = f64>) -> Vec<f64> {
     v
 }
 
-/// A chart of a recorded column against the parameters ([`PlotSpec`]): rows that are not
-/// `ok`, or whose value is not a number, are left out.
-pub fn sensitivity_chart(t: &Table, spec: &PlotSpec) -> Result<Chart> {
-    let c = t.record.iter().position(|r| *r == spec.y).ok_or_else(|| {
+/// The plot's axes in the table: the recorded column of y, and the parameters of x, the
+/// series and the panels.
+struct Axes {
+    y: usize,
+    x: usize,
+    series: Option<usize>,
+    panels: Option<usize>,
+}
+
+/// The [`Axes`] a plot names, checked against the table.
+fn axes(t: &Table, spec: &PlotSpec) -> Result<Axes> {
+    let y = t.record.iter().position(|r| *r == spec.y).ok_or_else(|| {
         Error::option(
             "plot",
             format!(
@@ -221,6 +229,23 @@ pub fn sensitivity_chart(t: &Table, spec: &PlotSpec) -> Result<Chart> {
     } else {
         pick(&spec.panels, 2)?
     };
+    Ok(Axes {
+        y,
+        x,
+        series,
+        panels,
+    })
+}
+
+/// A chart of a recorded column against the parameters ([`PlotSpec`]): rows that are not
+/// `ok`, or whose value is not a number, are left out.
+pub fn sensitivity_chart(t: &Table, spec: &PlotSpec) -> Result<Chart> {
+    let Axes {
+        y: c,
+        x,
+        series,
+        panels,
+    } = axes(t, spec)?;
     let num = |r: &Row, j: usize| match r.parameters[j] {
         ParamValue::Number(v) => Some(v),
         ParamValue::Text(_) => None,
