@@ -5,7 +5,7 @@ use super::Goal;
 /// Evaluations of a search.
 pub const BUDGET: usize = 20_000;
 /// CMA-ES: population size. The toe-off score is rugged (toe-off falls on whole steps), and
-/// a population of 24 beats the textbook 4 + 3 ln n = 8 on it (README).
+/// a population of 24 beats the textbook 4 + 3 ln n = 8 on it (docs/results.md).
 pub const POPULATION: usize = 24;
 /// CMA-ES: initial step size, as a fraction of each range.
 pub const SIGMA: f64 = 0.3;
