@@ -259,7 +259,8 @@ fn check_error(e: &Error) -> Result<(), TestCaseError> {
         Error::Override { what, message } => {
             prop_assert!(!what.is_empty() && !message.trim().is_empty(), "{shown}");
         }
-        Error::Io { .. } | Error::Output(_) => {}
+        // The other causes (files, options, checkpoints, internal) carry no position.
+        _ => {}
     }
     Ok(())
 }
@@ -667,7 +668,7 @@ fn extreme_batch(n: u64) -> Tally {
                     Outcome::NoTakeoff => t.no_takeoff += 1,
                     Outcome::Fell => t.fell += 1,
                     Outcome::Diverged => t.diverged += 1,
-                    // Only a lift (`StopAt::Standing`) ends standing; these run to landing.
+                    // Only a lift (`Protocol::Lift`) ends standing; these run to landing.
                     Outcome::Stood => problems.push(format!("#{i}: ended standing")),
                 }
             }

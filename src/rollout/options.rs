@@ -44,17 +44,23 @@ pub struct RolloutOptions {
 
 impl RolloutOptions {
     /// A squat jump driven by the model, stopped at `stop`.
-    pub fn jump(stop: StopAt) -> Self {
+    pub const fn jump(stop: StopAt) -> Self {
         RolloutOptions {
             protocol: Protocol::SquatJump(stop),
             drive: Drive::Model,
         }
+    }
+
+    /// Through the flight to landing, driven by the model: what `squatjump run` and a
+    /// search's best run simulate (the flight time needs the landing).
+    pub const fn landing() -> Self {
+        RolloutOptions::jump(StopAt::Landing)
     }
 }
 
 impl Default for RolloutOptions {
     /// A squat jump driven by the model, to landing (as `squatjump run`).
     fn default() -> Self {
-        RolloutOptions::jump(StopAt::Landing)
+        RolloutOptions::landing()
     }
 }
