@@ -30,9 +30,10 @@ pub fn check_load(load_kg: f64) -> Result<()> {
     if load_kg.is_finite() && load_kg >= 0.0 {
         Ok(())
     } else {
-        Err(Error::Output(format!(
-            "load {load_kg}: a load must be a finite number of kg >= 0"
-        )))
+        Err(Error::option(
+            "load",
+            format!("must be a finite number of kg >= 0, got {load_kg}"),
+        ))
     }
 }
 
@@ -83,13 +84,7 @@ pub fn load_options(
         if let Some(from) = &c.resume_from {
             let path = checkpoint_file(from, load_kg);
             if path.exists() {
-                let text = std::fs::read_to_string(&path).map_err(|source| Error::Io {
-                    path: path.clone(),
-                    source,
-                })?;
-                let cp: Checkpoint = serde_json::from_str(&text).map_err(|e| {
-                    Error::Output(format!("{}: not a checkpoint: {e}", path.display()))
-                })?;
+                let cp = Checkpoint::read(&path)?;
                 o.resume = Some(cp);
             }
         }

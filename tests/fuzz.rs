@@ -3,7 +3,7 @@
 //! loads, strengths and contact settings drawn at random within and just outside the
 //! documented ranges.
 //!
-//! Short runs are part of `cargo test`; the long runs (README "Robustness checks"):
+//! Short runs are part of `cargo test`; the long runs (docs/testing.md, "Robustness checks"):
 //! `PROPTEST_CASES=34000 cargo test --test fuzz -- --nocapture` (about 100,000
 //! inputs over the three properties) and
 //! `EXTREME_ROLLOUTS=10000 cargo test --test fuzz -- --ignored --nocapture`.
@@ -20,7 +20,7 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
 use squatjump::scene::{parse_scene, parse_subject, validate_scene};
-use squatjump::{analysis, Error, Model, Outcome, Override, RolloutOptions, StopAt};
+use squatjump::{analysis, Error, Model, Outcome, Override, Protocol, RolloutOptions, StopAt};
 
 use common::scene_path;
 
@@ -259,7 +259,8 @@ fn check_error(e: &Error) -> Result<(), TestCaseError> {
         Error::Override { what, message } => {
             prop_assert!(!what.is_empty() && !message.trim().is_empty(), "{shown}");
         }
-        Error::Io { .. } | Error::Output(_) => {}
+        // The other causes (files, options, checkpoints, internal) carry no position.
+        _ => {}
     }
     Ok(())
 }
@@ -617,7 +618,7 @@ fn extreme_rollout(i: u64) -> Result<(Outcome, String), String> {
     let result = squatjump::simulate(
         &model,
         RolloutOptions {
-            stop: StopAt::Landing,
+            protocol: Protocol::SquatJump(StopAt::Landing),
             ..RolloutOptions::default()
         },
     );
@@ -667,7 +668,7 @@ fn extreme_batch(n: u64) -> Tally {
                     Outcome::NoTakeoff => t.no_takeoff += 1,
                     Outcome::Fell => t.fell += 1,
                     Outcome::Diverged => t.diverged += 1,
-                    // Only a lift (`StopAt::Standing`) ends standing; these run to landing.
+                    // Only a lift (`Protocol::Lift`) ends standing; these run to landing.
                     Outcome::Stood => problems.push(format!("#{i}: ended standing")),
                 }
             }
@@ -711,7 +712,7 @@ fn a_diverged_run_says_when_where_and_what() {
     use squatjump::engine::vec2;
     let scene = common::scene("sj_bw.ron", &[]);
     let options = RolloutOptions {
-        stop: StopAt::Landing,
+        protocol: Protocol::SquatJump(StopAt::Landing),
         ..RolloutOptions::default()
     };
     // The thighs thrown at 10 km/s: the first step is over the 100 m/s limit.

@@ -7,7 +7,7 @@ mod common;
 use common::{annealing, run, scene, search_options, sets};
 use squatjump::analysis::summarize;
 use squatjump::search::{self, Goal, Method, ScoreTerm};
-use squatjump::{simulate, Model, RolloutOptions, StopAt};
+use squatjump::{simulate, Model, Protocol, RolloutOptions, StopAt};
 
 /// With a debounce (`toe_off_confirm_s` > 0), a GRF that dips below the threshold and comes
 /// back must leave the push-off untouched: the toe slot stays on, the push-off toe iterations
@@ -99,12 +99,12 @@ fn annealing_settings_that_never_end_are_refused() {
     let goal = Goal::Match(sc.match_score.clone());
     let vars = search::variables(&sc, &goal, false);
     for (method, says) in [
-        (annealing(0, 0.1, 0.01), "--sa-per-variable"),
-        (annealing(20, 0.0, 0.01), "--sa-cooling"),
-        (annealing(20, 1.0, 0.01), "--sa-cooling"),
-        (annealing(20, 0.1, 0.0), "--sa-t-min"),
-        (annealing(20, 0.1, 20.0), "--sa-t0"),
-        (annealing(25, 0.1, 0.01), "--sa-cycles"),
+        (annealing(0, 0.1, 0.01), "per_variable"),
+        (annealing(20, 0.0, 0.01), "cooling"),
+        (annealing(20, 1.0, 0.01), "cooling"),
+        (annealing(20, 0.1, 0.0), "t_min"),
+        (annealing(20, 0.1, 20.0), "t0"),
+        (annealing(25, 0.1, 0.01), "cycles"),
         (
             Method::Annealing {
                 t0: 10.0,
@@ -114,7 +114,7 @@ fn annealing_settings_that_never_end_are_refused() {
                 t_min: 0.01,
                 lookahead: 2,
             },
-            "--sa-cycles",
+            "cycles",
         ),
         (
             Method::Annealing {
@@ -125,21 +125,21 @@ fn annealing_settings_that_never_end_are_refused() {
                 t_min: 0.01,
                 lookahead: 0,
             },
-            "--sa-lookahead",
+            "lookahead",
         ),
         (
             Method::Cmaes {
                 population: Some(1),
                 sigma: 0.3,
             },
-            "--population",
+            "population",
         ),
         (
             Method::Cmaes {
                 population: None,
                 sigma: 0.0,
             },
-            "--sigma",
+            "sigma",
         ),
     ] {
         let e = search::search(
@@ -164,7 +164,7 @@ fn a_score_with_no_term_that_has_data_is_a_failure() {
     let r = simulate(
         &Model::build(&sc),
         RolloutOptions {
-            stop: StopAt::ToeOff,
+            protocol: Protocol::SquatJump(StopAt::ToeOff),
             ..RolloutOptions::default()
         },
     );
@@ -192,14 +192,14 @@ fn the_record_is_sized_to_the_rollout_and_steps_are_bounded() {
     let toe_off = squatjump::Rollout::new(
         &model,
         RolloutOptions {
-            stop: StopAt::ToeOff,
+            protocol: Protocol::SquatJump(StopAt::ToeOff),
             ..RolloutOptions::default()
         },
     );
     let need = ((sc.hold_s + squatjump::rollout::RECORD_PUSH_OFF_S) / sc.integration.dt_s).ceil()
         as usize
         + 1;
-    let cap = toe_off.record.capacity();
+    let cap = toe_off.record_rows_reserved();
     assert!(
         cap >= need && cap <= need + 8,
         "record capacity {cap} rows for a rollout to toe-off; it needs {need}"

@@ -1,38 +1,68 @@
-//! `match`, `optimize` and `profile`: running a search and reporting its result.
+//! `squatjump match` and `squatjump optimize`: running a search and reporting its result,
+//! and the search flags they share with `loads`, `one-rep-max` and `profile`.
 
+use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
-use crate::*;
+use squatjump::predict;
+use squatjump::search::{
+    self, defaults, goal_name, Goal, Method, ScoreTerm, SearchOptions, SearchReport,
+};
+use squatjump::{analysis, output, Model, RolloutOptions};
 
-/// The result of `match` / `optimize --json`.
-#[derive(serde::Serialize)]
-pub(crate) struct SearchReport {
-    pub(crate) goal: &'static str,
-    pub(crate) score_terms: Vec<&'static str>,
-    pub(crate) method: &'static str,
-    pub(crate) seed: u64,
-    pub(crate) best_variables: std::collections::BTreeMap<String, f64>,
-    pub(crate) best_score: f64,
-    pub(crate) jump_height_m: Option<f64>,
-    pub(crate) evaluations: usize,
-    pub(crate) rollouts: usize,
-    /// Rollouts of simulated annealing's speculation that the chain did not use.
-    pub(crate) discarded_rollouts: usize,
-    pub(crate) wall_s: f64,
-    pub(crate) evaluations_per_s: f64,
-    pub(crate) interrupted: bool,
-    /// {name: [lo, hi]}: the others re-optimised (a profile); absent with --no-intervals.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub(crate) intervals: Option<std::collections::BTreeMap<String, [f64; 2]>>,
-    /// {name: [lo, hi]}: the others held at the best point.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub(crate) intervals_others_fixed: Option<std::collections::BTreeMap<String, [f64; 2]>>,
-    /// The intervals in full (tolerance, open ends, evaluations).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub(crate) profile: Option<search::ProfileResult>,
-    pub(crate) activation_clock: &'static str,
-    pub(crate) hold_s: f64,
-    pub(crate) best_run: analysis::RunSummary,
+use super::args::{MethodArg, SearchArgs};
+use super::exit::{require_jump, Internal};
+use super::progress::progress;
+
+/// `squatjump match`.
+#[derive(clap::Args)]
+pub(crate) struct MatchArgs {
+    #[command(flatten)]
+    search: SearchArgs,
+    /// Quantities to score (default: the scene's `match_score`): hip_angle,
+    /// knee_angle, ankle_angle, hip_vy, com_vy, barbell_vy (at toe-off), and the push-off
+    /// terms peak_grf, peak_grf_time (time of the peak before toe-off) and
+    /// propulsive_time, each scaled by the scene's `match_scales`.
+    #[arg(long, value_delimiter = ',')]
+    score: Vec<String>,
+}
+
+/// `squatjump optimize`.
+#[derive(clap::Args)]
+pub(crate) struct OptimizeArgs {
+    #[command(flatten)]
+    search: SearchArgs,
+    /// Also search the three initial activation levels (0.001 to 1).
+    #[arg(long)]
+    initial_activation: bool,
+}
+
+/// Runs `squatjump match`.
+pub(crate) fn match_command(a: &MatchArgs) -> anyhow::Result<()> {
+    let sc = a.search.scene.load()?;
+    let terms = if a.score.is_empty() {
+        sc.match_score.clone()
+    } else {
+        a.score
+            .iter()
+            .map(|n| {
+                ScoreTerm::parse(n).ok_or_else(|| {
+                    anyhow::anyhow!(
+                        "--score: `{n}` is none of {}",
+                        ScoreTerm::ALL.map(ScoreTerm::name).join(", ")
+                    )
+                })
+            })
+            .collect::<anyhow::Result<Vec<_>>>()?
+    };
+    search::check_targets(&sc, &terms)?;
+    run_search(&sc, Goal::Match(terms), &a.search, false)
+}
+
+/// Runs `squatjump optimize`.
+pub(crate) fn optimize(a: &OptimizeArgs) -> anyhow::Result<()> {
+    let sc = a.search.scene.load()?;
+    run_search(&sc, Goal::Optimize, &a.search, a.initial_activation)
 }
 
 impl SearchArgs {
@@ -96,7 +126,7 @@ impl SearchArgs {
 pub(crate) fn with_timings(
     scene: &squatjump::Scene,
     goal: &Goal,
-    timings: &std::collections::BTreeMap<String, f64>,
+    timings: &BTreeMap<String, f64>,
 ) -> anyhow::Result<squatjump::Scene> {
     let vars = search::variables(scene, goal, false);
     let x = vars
@@ -109,21 +139,6 @@ pub(crate) fn with_timings(
         })
         .collect::<anyhow::Result<Vec<f64>>>()?;
     Ok(search::apply(scene, &vars, &x))
-}
-
-pub(crate) fn goal_name(goal: &Goal) -> &'static str {
-    match goal {
-        Goal::Match(_) => "match",
-        Goal::Optimize => "optimize",
-        Goal::Lift(_) => "lift",
-    }
-}
-
-pub(crate) fn goal_terms(goal: &Goal) -> Vec<&'static str> {
-    match goal {
-        Goal::Match(terms) => terms.iter().map(|t| t.name()).collect(),
-        Goal::Optimize | Goal::Lift(_) => Vec::new(),
-    }
 }
 
 /// Runs the profile with a progress bar.
@@ -144,60 +159,32 @@ pub(crate) fn run_profile(
     Ok(r)
 }
 
-pub(crate) type IntervalMaps = (
-    std::collections::BTreeMap<String, [f64; 2]>,
-    std::collections::BTreeMap<String, [f64; 2]>,
-);
-
-pub(crate) fn interval_maps(p: &search::ProfileResult) -> IntervalMaps {
-    (
-        p.intervals
-            .iter()
-            .map(|i| (i.name.clone(), i.profile))
-            .collect(),
-        p.intervals
-            .iter()
-            .map(|i| (i.name.clone(), i.fixed))
-            .collect(),
-    )
-}
-
+/// Runs a search, its best run and its profile, and reports them (`match`, `optimize`).
 pub(crate) fn run_search(
     sc: &squatjump::Scene,
     goal: Goal,
     a: &SearchArgs,
     initial_activation: bool,
 ) -> anyhow::Result<()> {
-    let text_to_stderr = one_on_stdout(
+    let text_to_stderr = super::args::one_on_stdout(
         &[
-            (dash(&a.out), "--out -"),
-            (dash(&a.write_scene), "--write-scene -"),
+            (super::args::dash(&a.out), "--out -"),
+            (super::args::dash(&a.write_scene), "--write-scene -"),
         ],
         a.json,
     )?;
     let vars = search::variables(sc, &goal, initial_activation);
-    let mut options = a.options(match goal {
-        Goal::Optimize => 0.2,
-        _ => 0.1,
-    })?;
-    let resume = match &a.resume {
-        None => None,
-        Some(path) => {
-            let text = std::fs::read_to_string(path)
-                .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
-            Some(
-                serde_json::from_str::<search::Checkpoint>(&text)
-                    .map_err(|e| anyhow::anyhow!("{}: not a checkpoint: {e}", path.display()))?,
-            )
-        }
-    };
+    let mut options = a.options(defaults::cooling(&goal))?;
+    options.resume = a
+        .resume
+        .as_deref()
+        .map(search::Checkpoint::read)
+        .transpose()?;
     options.checkpoint = a
         .checkpoint
         .clone()
         .or_else(|| a.resume.clone())
         .map(|p| (p, a.checkpoint_every_s));
-    options.resume = resume;
-    let threads = options.threads;
     let bar = progress(a.budget as u64, "evaluations");
     let result = search::search(sc, &vars, &goal, &options, &|n, best| {
         bar.set_position(n as u64);
@@ -206,7 +193,7 @@ pub(crate) fn run_search(
     bar.finish_and_clear();
     let best_scene = search::apply(sc, &vars, &result.best_x);
     let best_model = Model::try_build(&best_scene).map_err(|e| Internal(e.to_string()))?;
-    let best = squatjump::rollout::simulate_with_poses(&best_model, landing());
+    let best = squatjump::rollout::simulate_with_poses(&best_model, RolloutOptions::landing());
     let best_run = analysis::summarize(&best);
     let profile = if a.no_intervals || result.interrupted {
         None
@@ -217,35 +204,10 @@ pub(crate) fn run_search(
             &goal,
             &result.best_x,
             result.best_score,
-            &a.profile.options(a.seed, threads),
+            &a.profile.options(a.seed, options.threads),
         )?)
     };
-    let maps = profile.as_ref().map(interval_maps);
-    let report = SearchReport {
-        goal: goal_name(&goal),
-        score_terms: goal_terms(&goal),
-        method: options.method.name(),
-        seed: a.seed,
-        best_variables: vars
-            .iter()
-            .zip(&result.best_x)
-            .map(|(v, x)| (v.name.clone(), *x))
-            .collect(),
-        best_score: result.best_score,
-        jump_height_m: best_run.jump_height_m,
-        evaluations: result.evaluations,
-        rollouts: result.rollouts,
-        discarded_rollouts: result.discarded,
-        wall_s: result.wall_s,
-        evaluations_per_s: result.evaluations as f64 / result.wall_s.max(1e-9),
-        interrupted: result.interrupted,
-        intervals: maps.as_ref().map(|m| m.0.clone()),
-        intervals_others_fixed: maps.map(|m| m.1),
-        profile,
-        activation_clock: sc.activation.clock.name(),
-        hold_s: sc.hold_s,
-        best_run,
-    };
+    let report = SearchReport::new(sc, &goal, &vars, &options, &result, best_run, profile);
     let json = serde_json::to_string_pretty(&report)?;
     if let Some(path) = &a.out {
         output::write_output(path, json.as_bytes())?;
@@ -253,89 +215,17 @@ pub(crate) fn run_search(
     if let Some(path) = &a.write_scene {
         output::write_output(path, squatjump::scene::to_ron(&best_scene)?.as_bytes())?;
     }
+    let best = BestRun {
+        scene: &best_scene,
+        result: &best,
+    };
     if let Some(dir) = &a.report {
-        let measured = squatjump::scene::load_measured_grf(&best_scene)?;
-        let what = goal_name(&goal);
-        let mut notes = vec![format!(
-            "{} by {}, seed {}: {} evaluations, best score {:.4}",
-            what, report.method, a.seed, report.evaluations, report.best_score
-        )];
-        notes.extend(
-            report
-                .best_variables
-                .iter()
-                .map(|(k, v)| format!("{k} = {v:.4}")),
-        );
-        let score = match goal {
-            Goal::Match(_) => "deg",
-            Goal::Optimize => "-h in cm",
-            Goal::Lift(_) => "deg / cm from standing",
-        };
-        output::report::write_report(
-            dir,
-            &output::report::Report {
-                title: format!("{} — {what}, best run", sc.name),
-                notes,
-                runs: vec![output::report::ReportRun {
-                    label: "best",
-                    scene: &best_scene,
-                    result: &best,
-                }],
-                measured_grf: measured.as_ref(),
-                summary_json: serde_json::to_value(&report)?,
-                history: Some(output::report::Convergence {
-                    history: &result.history,
-                    evaluations: result.evaluations,
-                    score: score.to_string(),
-                }),
-                extra_charts: Vec::new(),
-                measured_heading: None,
-            },
-        )?;
+        write_search_report(dir, sc, &goal, &report, &best, &result)?;
     }
     if a.json {
         println!("{json}");
     } else {
-        let mut text = String::new();
-        let kind = match goal {
-            Goal::Match(_) => "matching (score in deg-equivalents, docs/model.md §10)",
-            Goal::Optimize => {
-                "jump-height optimisation (score: -h in cm, 10 cm off per limit violation)"
-            }
-            Goal::Lift(_) => "lift (distance from standing, docs/model.md §13)",
-        };
-        writeln!(
-            text,
-            "{} — {kind} by {}, seed {}{}",
-            sc.name,
-            report.method,
-            a.seed,
-            if result.interrupted {
-                " (interrupted: resume from the checkpoint)"
-            } else {
-                ""
-            }
-        )?;
-        writeln!(
-            text,
-            "  {} evaluations ({} rollouts) in {:.2} s, {:.0} evaluations/s, {threads} thread(s)",
-            report.evaluations, report.rollouts, report.wall_s, report.evaluations_per_s
-        )?;
-        writeln!(text, "  best score {:.4}", report.best_score)?;
-        for (v, x) in vars.iter().zip(&result.best_x) {
-            match v.part {
-                p if p.is_level() => writeln!(text, "  {:<16} {:>8.3}", v.name, x)?,
-                _ => writeln!(text, "  {:<16} {:>8.1} ms", v.name, x * 1e3)?,
-            }
-        }
-        if let Some(p) = &report.profile {
-            text.push_str(&output::intervals_text(p, &vars));
-        }
-        text.push_str(&output::human_summary(
-            &best_scene,
-            &report.best_run,
-            &analysis::extras(&best),
-        ));
+        let text = search_text(sc, &goal, &report, &vars, &best, options.threads);
         if text_to_stderr {
             eprint!("{text}");
         } else {
@@ -349,4 +239,114 @@ pub(crate) fn run_search(
         )?;
     }
     Ok(())
+}
+
+/// The best point's scene and its run to landing.
+struct BestRun<'a> {
+    scene: &'a squatjump::Scene,
+    result: &'a squatjump::RolloutResult,
+}
+
+/// `--report DIR` of a search: the best run's plots and figure, and the convergence curve.
+fn write_search_report(
+    dir: &std::path::Path,
+    sc: &squatjump::Scene,
+    goal: &Goal,
+    report: &SearchReport,
+    best: &BestRun,
+    result: &search::SearchResult,
+) -> anyhow::Result<()> {
+    let measured = squatjump::scene::load_measured_grf(best.scene)?;
+    let what = goal_name(goal);
+    let mut notes = vec![format!(
+        "{} by {}, seed {}: {} evaluations, best score {:.4}",
+        what, report.method, report.seed, report.evaluations, report.best_score
+    )];
+    notes.extend(
+        report
+            .best_variables
+            .iter()
+            .map(|(k, v)| format!("{k} = {v:.4}")),
+    );
+    let score = match goal {
+        Goal::Match(_) => "deg",
+        Goal::Optimize => "-h in cm",
+        Goal::Lift(_) => "deg / cm from standing",
+    };
+    output::report::write_report(
+        dir,
+        &output::report::Report {
+            title: format!("{} — {what}, best run", sc.name),
+            notes,
+            runs: vec![output::report::ReportRun {
+                label: "best",
+                scene: best.scene,
+                result: best.result,
+            }],
+            measured_grf: measured.as_ref(),
+            summary_json: serde_json::to_value(report)?,
+            history: Some(output::report::Convergence {
+                history: &result.history,
+                evaluations: result.evaluations,
+                score: score.to_string(),
+            }),
+            extra_charts: Vec::new(),
+            measured_heading: None,
+        },
+    )?;
+    Ok(())
+}
+
+/// The human summary of a search: the method, the effort, the best point, its intervals
+/// and its run.
+fn search_text(
+    sc: &squatjump::Scene,
+    goal: &Goal,
+    report: &SearchReport,
+    vars: &[search::Variable],
+    best: &BestRun,
+    threads: usize,
+) -> String {
+    let mut text = String::new();
+    let kind = match goal {
+        Goal::Match(_) => "matching (score in deg-equivalents, docs/model.md §10)",
+        Goal::Optimize => {
+            "jump-height optimisation (score: -h in cm, 10 cm off per limit violation)"
+        }
+        Goal::Lift(_) => "lift (distance from standing, docs/model.md §13)",
+    };
+    let _ = writeln!(
+        text,
+        "{} — {kind} by {}, seed {}{}",
+        sc.name,
+        report.method,
+        report.seed,
+        if report.interrupted {
+            " (interrupted: resume from the checkpoint)"
+        } else {
+            ""
+        }
+    );
+    let _ = writeln!(
+        text,
+        "  {} evaluations ({} rollouts) in {:.2} s, {:.0} evaluations/s, {threads} thread(s)",
+        report.evaluations, report.rollouts, report.wall_s, report.evaluations_per_s
+    );
+    let _ = writeln!(text, "  best score {:.4}", report.best_score);
+    for v in vars {
+        let x = report.best_variables[&v.name];
+        let _ = match v.part {
+            p if p.is_level() => writeln!(text, "  {:<16} {:>8.3}", v.name, x),
+            _ => writeln!(text, "  {:<16} {:>8.1} ms", v.name, x * 1e3),
+        };
+    }
+    if let Some(p) = &report.profile {
+        text.push_str(&output::intervals_text(p, vars));
+    }
+    text.push_str(&output::human_summary(
+        best.scene,
+        &report.best_run,
+        &analysis::extras(best.result),
+    ));
+    text
 }

@@ -6,13 +6,13 @@ use std::path::{Path, PathBuf};
 
 use squatjump::sweep::{merge, slurm, store, Plan, Shard};
 
-use crate::cli::exit::RunFailed;
-use crate::progress;
+use super::exit::RunFailed;
+use super::progress::progress;
 
 /// `squatjump sweep`.
 #[derive(clap::Args)]
 pub(crate) struct SweepArgs {
-    /// The sweep file (RON; see README "Sweeps").
+    /// The sweep file (RON; see docs/guide.md, "Sweeps").
     sweep: PathBuf,
     /// Results directory: the manifest, one result file per point and, after a whole run,
     /// table.csv and table.json.

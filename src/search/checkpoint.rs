@@ -22,6 +22,21 @@ pub struct Checkpoint {
     pub points: Vec<(Vec<f64>, f64)>,
 }
 
+impl Checkpoint {
+    /// Reads a checkpoint file ([`Error::Io`] if it cannot be read, [`Error::NotACheckpoint`]
+    /// if it is not one).
+    pub fn read(path: &std::path::Path) -> Result<Checkpoint> {
+        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        serde_json::from_str(&text).map_err(|e| Error::NotACheckpoint {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        })
+    }
+}
+
 /// The part of a saved `match` / `optimize` JSON result that names a point: its goal, its
 /// score terms and its best variables (for `squatjump profile --timings-from`).
 #[derive(Debug, Clone, Deserialize)]
@@ -49,7 +64,7 @@ impl SavedResult {
 
     /// The goal it was searched for.
     pub fn goal(&self) -> Result<Goal> {
-        let bad = |m: String| Error::Output(m);
+        let bad = Error::SavedResult;
         match self.goal.as_str() {
             "optimize" => Ok(Goal::Optimize),
             "match" => self
@@ -76,7 +91,7 @@ impl SavedResult {
         vars.iter()
             .map(|v| {
                 self.best_variables.get(&v.name).copied().ok_or_else(|| {
-                    Error::Output(format!("the result has no value for `{}`", v.name))
+                    Error::SavedResult(format!("the result has no value for `{}`", v.name))
                 })
             })
             .collect()
@@ -103,7 +118,7 @@ impl Evaluator<'_> {
     pub(super) fn save(&self) -> Result<()> {
         if let Some((path, _)) = &self.checkpoint {
             let json = serde_json::to_vec(&self.checkpoint_state())
-                .map_err(|e| Error::Output(format!("checkpoint: {e}")))?;
+                .map_err(|e| Error::internal(format!("checkpoint: {e}")))?;
             crate::output::write_atomic(path, &json)?;
         }
         if let Ok(mut t) = self.last_save.lock() {

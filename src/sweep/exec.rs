@@ -14,10 +14,10 @@ use crate::error::{Error, Result};
 use crate::model::Model;
 use crate::predict::{self, loads};
 use crate::rollout::{simulate, RolloutOptions, StopAt};
-use crate::search::{self, Goal, Method, SearchOptions};
+use crate::search::{self, defaults, Goal, Method, ProfileReport, SearchOptions, SearchReport};
 
 /// The library method of a sweep file's method; `default_cooling` is simulated annealing's
-/// cooling when the file gives none (0.1 matching, 0.2 otherwise, as the commands).
+/// cooling when the file gives none ([`defaults::cooling`] of the goal, as the commands).
 pub fn method(m: &MethodSpec, default_cooling: f64) -> Method {
     match *m {
         MethodSpec::Cmaes { population, sigma } => Method::Cmaes {
@@ -56,7 +56,7 @@ pub struct PointCheckpoint {
 }
 
 fn to_value<T: serde::Serialize>(v: &T) -> Result<Value> {
-    serde_json::to_value(v).map_err(|e| Error::Output(format!("JSON: {e}")))
+    serde_json::to_value(v).map_err(|e| Error::internal(format!("JSON: {e}")))
 }
 
 /// Removes every `wall_s`, `evaluations_per_s` and `rollouts` from a result: timings differ
@@ -116,7 +116,7 @@ fn run_search(
 ) -> Result<Value> {
     let vars = search::variables(sc, &goal, initial_activation);
     let result = match search::search(sc, &vars, &goal, &options, &|_, _| {}) {
-        Err(Error::Output(m)) if m.contains("another search") && options.resume.is_some() => {
+        Err(Error::CheckpointMismatch) if options.resume.is_some() => {
             let mut fresh = options.clone();
             fresh.resume = None;
             search::search(sc, &vars, &goal, &fresh, &|_, _| {})?
@@ -124,31 +124,9 @@ fn run_search(
         r => r?,
     };
     let best_scene = search::apply(sc, &vars, &result.best_x);
-    let best = simulate(&Model::try_build(&best_scene)?, landing());
+    let best = simulate(&Model::try_build(&best_scene)?, RolloutOptions::landing());
     let best_run = analysis::summarize(&best);
-    let (goal_name, terms): (&str, Vec<&str>) = match &goal {
-        Goal::Match(t) => ("match", t.iter().map(|t| t.name()).collect()),
-        Goal::Optimize => ("optimize", Vec::new()),
-        Goal::Lift(_) => ("lift", Vec::new()),
-    };
-    Ok(serde_json::json!({
-        "goal": goal_name,
-        "score_terms": terms,
-        "method": options.method.name(),
-        "seed": options.seed,
-        "best_variables": predict::named(&vars, &result.best_x),
-        "best_score": result.best_score,
-        "jump_height_m": best_run.jump_height_m,
-        "evaluations": result.evaluations,
-        "best_run": to_value(&best_run)?,
-    }))
-}
-
-fn landing() -> RolloutOptions {
-    RolloutOptions {
-        stop: StopAt::Landing,
-        ..RolloutOptions::default()
-    }
+    SearchReport::new(sc, &goal, &vars, &options, &result, best_run, None).point_value()
 }
 
 /// Points of a `match`/`optimize` search answered from the checkpoint of an earlier, killed
@@ -168,37 +146,20 @@ pub fn run_point(
 ) -> Result<Value> {
     let sc = plan.scene(point)?;
     let mut v = match &plan.file.action {
-        Action::Run { until } => {
-            let stop = match until {
-                Until::ToeOff => StopAt::ToeOff,
-                Until::Landing => StopAt::Landing,
-                Until::End => StopAt::End,
-            };
-            let measured = crate::scene::load_measured_grf(&sc)?;
-            let result = simulate(
-                &Model::try_build(&sc)?,
-                RolloutOptions {
-                    stop,
-                    ..RolloutOptions::default()
-                },
-            );
-            let summary = analysis::summarize_against(&result, measured.as_ref());
-            let extras = analysis::extras(&result);
-            let mut v = to_value(&summary)?;
-            if let Value::Object(m) = &mut v {
-                m.insert("flight_time_s".into(), to_value(&extras.flight_time_s)?);
-                m.insert("flight_height_m".into(), to_value(&extras.flight_height_m)?);
-            }
-            v
-        }
+        Action::Run { until } => run_value(&sc, *until)?,
         Action::Match {
             method: m,
             budget,
             score,
         } => {
-            let terms = score_terms(&sc, score).map_err(Error::Output)?;
+            let terms = score_terms(&sc, score).map_err(|m| Error::option("score", m))?;
             search::check_targets(&sc, &terms)?;
-            let o = search_options(method(m, 0.1), point.seed, *budget, checkpoint)?;
+            let o = search_options(
+                method(m, defaults::MATCH_COOLING),
+                point.seed,
+                *budget,
+                checkpoint,
+            )?;
             run_search(&sc, Goal::Match(terms), o, false)?
         }
         Action::Optimize {
@@ -206,7 +167,12 @@ pub fn run_point(
             budget,
             initial_activation,
         } => {
-            let o = search_options(method(m, 0.2), point.seed, *budget, checkpoint)?;
+            let o = search_options(
+                method(m, defaults::OPTIMIZE_COOLING),
+                point.seed,
+                *budget,
+                checkpoint,
+            )?;
             run_search(&sc, Goal::Optimize, o, *initial_activation)?
         }
         Action::Loads {
@@ -215,7 +181,12 @@ pub fn run_point(
             budget,
         } => {
             let options = loads::LoadsOptions {
-                search: search_options(method(m, 0.2), point.seed, *budget, None)?,
+                search: search_options(
+                    method(m, defaults::OPTIMIZE_COOLING),
+                    point.seed,
+                    *budget,
+                    None,
+                )?,
                 checkpoints: checkpoint.map(|c| predict::Checkpoints {
                     dir: c.path.clone(),
                     every_s: c.every_s,
@@ -224,62 +195,66 @@ pub fn run_point(
             };
             to_value(&loads::run(&sc, list, &options, &|_| {})?)?
         }
-        Action::Profile {
-            goal,
-            score,
-            tolerance,
-            step_ms,
-            budget,
-            span_ms,
-        } => {
-            let goal = match goal {
-                ProfileGoal::Match => {
-                    let terms = score_terms(&sc, score).map_err(Error::Output)?;
-                    search::check_targets(&sc, &terms)?;
-                    Goal::Match(terms)
-                }
-                ProfileGoal::Optimize => Goal::Optimize,
-            };
-            let vars = search::variables(&sc, &goal, false);
-            let x = search::current(&sc, &vars);
-            let best_score = search::score(&sc, &vars, &goal, &x);
-            let options = search::ProfileOptions {
-                tolerance: *tolerance,
-                step: *step_ms,
-                inner_budget: *budget,
-                span: span_ms.map(|ms| ms * 1e-3),
-                only: None,
-                seed: point.seed,
-                threads: 1,
-            };
-            let p = search::profile(&sc, &vars, &goal, &x, best_score, &options, &|_, _| {})?;
-            let (goal_name, terms): (&str, Vec<&str>) = match &goal {
-                Goal::Match(t) => ("match", t.iter().map(|t| t.name()).collect()),
-                _ => ("optimize", Vec::new()),
-            };
-            let profiled: std::collections::BTreeMap<String, [f64; 2]> = p
-                .intervals
-                .iter()
-                .map(|i| (i.name.clone(), i.profile))
-                .collect();
-            let fixed: std::collections::BTreeMap<String, [f64; 2]> = p
-                .intervals
-                .iter()
-                .map(|i| (i.name.clone(), i.fixed))
-                .collect();
-            serde_json::json!({
-                "goal": goal_name,
-                "score_terms": terms,
-                "best_variables": predict::named(&vars, &x),
-                "best_score": best_score,
-                "intervals": profiled,
-                "intervals_others_fixed": fixed,
-                "profile": to_value(&p)?,
-            })
-        }
+        Action::Profile { .. } => profile_value(&sc, &plan.file.action, point.seed)?,
     };
     strip_timings(&mut v);
     Ok(v)
+}
+
+/// The result of a `Run` point: the summary of `run --json` and the flight.
+fn run_value(sc: &crate::scene::Scene, until: Until) -> Result<Value> {
+    let stop = match until {
+        Until::ToeOff => StopAt::ToeOff,
+        Until::Landing => StopAt::Landing,
+        Until::End => StopAt::End,
+    };
+    let measured = crate::scene::load_measured_grf(sc)?;
+    let result = simulate(&Model::try_build(sc)?, RolloutOptions::jump(stop));
+    let summary = analysis::summarize_against(&result, measured.as_ref());
+    let extras = analysis::extras(&result);
+    let mut v = to_value(&summary)?;
+    if let Value::Object(m) = &mut v {
+        m.insert("flight_time_s".into(), to_value(&extras.flight_time_s)?);
+        m.insert("flight_height_m".into(), to_value(&extras.flight_height_m)?);
+    }
+    Ok(v)
+}
+
+/// The result of a `Profile` point: the profile of the scene's own timings.
+fn profile_value(sc: &crate::scene::Scene, action: &Action, seed: u64) -> Result<Value> {
+    let Action::Profile {
+        goal,
+        score,
+        tolerance,
+        step_ms,
+        budget,
+        span_ms,
+    } = action
+    else {
+        return Err(Error::internal("a profile point of another action"));
+    };
+    let goal = match goal {
+        ProfileGoal::Match => {
+            let terms = score_terms(sc, score).map_err(|m| Error::option("score", m))?;
+            search::check_targets(sc, &terms)?;
+            Goal::Match(terms)
+        }
+        ProfileGoal::Optimize => Goal::Optimize,
+    };
+    let vars = search::variables(sc, &goal, false);
+    let x = search::current(sc, &vars);
+    let best_score = search::score(sc, &vars, &goal, &x);
+    let options = search::ProfileOptions {
+        tolerance: *tolerance,
+        step: *step_ms,
+        inner_budget: *budget,
+        span: span_ms.map(|ms| ms * 1e-3),
+        only: None,
+        seed,
+        threads: 1,
+    };
+    let p = search::profile(sc, &vars, &goal, &x, best_score, &options, &|_, _| {})?;
+    ProfileReport::new(sc, &goal, &vars, &x, best_score, p).point_value()
 }
 
 /// The value at a dotted path of a result (`angles_toe_off_rad.knee`, `points.0.load_kg`);

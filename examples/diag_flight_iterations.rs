@@ -3,7 +3,7 @@
 //! extra solver iterations of the toe links after toe-off. Prints the wall time of the 17
 //! rollouts, the diverged count and each set's flight-time height (g t² / 8), mm.
 //!
-//! `cargo run --release --example flight_iterations [-- SCENE]` (a path or a shipped scene's
+//! `cargo run --release --example diag_flight_iterations [-- SCENE]` (a path or a shipped scene's
 //! name, default `sj_bw`)
 
 use std::path::{Path, PathBuf};
@@ -11,7 +11,7 @@ use std::time::Instant;
 
 use squatjump::analysis::extras;
 use squatjump::bench::draw_timings;
-use squatjump::{load_scene, simulate, Model, Override, RolloutOptions, StopAt};
+use squatjump::{load_scene, simulate, Model, Override, Protocol, RolloutOptions, StopAt};
 
 fn main() {
     let arg = std::env::args().nth(1).unwrap_or_else(|| "sj_bw".into());
@@ -34,7 +34,7 @@ fn main() {
             let mut s = scene.clone();
             s.activation.timing = *t;
             let options = RolloutOptions {
-                stop: StopAt::Landing,
+                protocol: Protocol::SquatJump(StopAt::Landing),
                 ..RolloutOptions::default()
             };
             let r = simulate(&Model::build(&s), options);

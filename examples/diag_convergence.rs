@@ -3,7 +3,7 @@
 //! at the scene's dt and at dt / 2, and the largest change. The full version of the check
 //! `tests/physics.rs` runs on 16 sets of SJbw.
 //!
-//! `cargo run --release --example convergence [-- --sets N --seed S --interpolate --set FIELD=VALUE ...]`
+//! `cargo run --release --example diag_convergence [-- --sets N --seed S --interpolate --set FIELD=VALUE ...]`
 //! (`--interpolate`: toe-off at the threshold crossing inside the step, GRF and COM velocity
 //! linear across it, instead of at the end of the step)
 
@@ -11,7 +11,7 @@ use std::path::Path;
 
 use squatjump::analysis::summarize;
 use squatjump::bench::draw_timings;
-use squatjump::{load_scene, simulate, Model, Override, RolloutOptions, Scene, StopAt};
+use squatjump::{load_scene, simulate, Model, Override, Protocol, RolloutOptions, Scene, StopAt};
 
 /// Jump height, m, and toe-off time, s: at the end of the toe-off step, or (`interpolate`) at
 /// the threshold crossing inside it, with the GRF and the COM velocity linear between the
@@ -20,7 +20,7 @@ fn height(scene: &Scene, interpolate: bool) -> (Option<f64>, Option<f64>) {
     let r = simulate(
         &Model::build(scene),
         RolloutOptions {
-            stop: StopAt::ToeOff,
+            protocol: Protocol::SquatJump(StopAt::ToeOff),
             ..RolloutOptions::default()
         },
     );
@@ -50,7 +50,7 @@ fn main() {
             "--set" => overrides.push(Override::Set(value())),
             "--interpolate" => interpolate = true,
             other => {
-                eprintln!("convergence: unknown argument {other}\nusage: convergence [--sets N] [--seed S] [--interpolate] [--set FIELD=VALUE]...");
+                eprintln!("diag_convergence: unknown argument {other}\nusage: diag_convergence [--sets N] [--seed S] [--interpolate] [--set FIELD=VALUE]...");
                 std::process::exit(2);
             }
         }

@@ -1,13 +1,13 @@
-//! The measured values behind the physics tests' tolerances (README, "Tests that would catch
+//! The measured values behind the physics tests' tolerances (docs/testing.md, "Tests that would catch
 //! a regression"): constraint gaps and toe bend, vertical and horizontal impulse-momentum
 //! residuals, the jump height at 4 and 8 substeps, the static hold, and free flight.
 //!
-//! `cargo run --release --example tolerances`
+//! `cargo run --release --example diag_tolerances`
 
 use squatjump::analysis::{net_vertical_impulse, summarize};
 use squatjump::engine::DVec2;
 use squatjump::rollout::Rollout;
-use squatjump::{load_scene, simulate, Model, Override, RolloutOptions, StopAt};
+use squatjump::{load_scene, simulate, Model, Override, Protocol, RolloutOptions, StopAt};
 use std::path::Path;
 fn main() {
     // Shipped scenes, runs to landing as in tests/physics.rs.
@@ -25,7 +25,7 @@ fn main() {
         simulate(
             &Model::build(sc),
             RolloutOptions {
-                stop: StopAt::Landing,
+                protocol: Protocol::SquatJump(StopAt::Landing),
                 ..Default::default()
             },
         )
