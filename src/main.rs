@@ -3,16 +3,14 @@
 
 use std::process::ExitCode;
 
-use clap::Parser;
-
 mod cli;
 
-use cli::args::{Cli, Command};
-use cli::exit::{error_line, exit_code, EXIT_INTERNAL};
+use cli::args::Command;
+use cli::exit::{error_line, exit_code, EXIT_INTERNAL, EXIT_OK};
 
 /// Runs the command the arguments name.
 fn run() -> anyhow::Result<()> {
-    match Cli::parse().command {
+    match cli::args::parse().command {
         Command::Run(a) => cli::run::run(&a),
         Command::Compare(a) => cli::compare::compare(&a),
         Command::Match(a) => cli::search::match_command(&a),
@@ -42,10 +40,14 @@ fn main() -> ExitCode {
     });
     match outcome {
         Ok(Ok(())) => ExitCode::SUCCESS,
-        Ok(Err(e)) => {
-            eprintln!("error: {}", error_line(&e));
-            ExitCode::from(exit_code(&e))
-        }
+        Ok(Err(e)) => match exit_code(&e) {
+            // A reader that closed standard output: the output is not wanted, quietly.
+            EXIT_OK => ExitCode::SUCCESS,
+            code => {
+                eprintln!("error: {}", error_line(&e));
+                ExitCode::from(code)
+            }
+        },
         Err(_) => ExitCode::from(EXIT_INTERNAL),
     }
 }

@@ -1,7 +1,8 @@
 //! Honest outcomes through the command line: outputs that never destroy what they are
 //! written to (a FIFO, a symbolic link, `-`), headers that say what was overridden, the
 //! report's path and plots that stay inside their axes, and a benchmark summary that says
-//! what it timed.
+//! what it timed; negative numbers that reach their options' checks, and a full or closed
+//! standard output (exit 5, or quietly 0).
 
 mod common;
 
@@ -293,4 +294,78 @@ fn bench_labels_group_times_as_such() {
     assert!(text.contains("one group of 16"), "{text}");
     assert!(text.contains("(10–90 %, 2 groups)"), "{text}");
     assert!(text.contains("its group's time / 16"), "{text}");
+}
+
+/// A negative number given to a numeric option reaches the option's own check (exit 2, the
+/// range it must be in), not clap's "unexpected argument" with its `-- -1` tip.
+#[test]
+fn negative_numbers_reach_the_options_own_check() {
+    let search_scene = sj_bw();
+    let cases: [(&[&str], &str); 4] = [
+        (&["run", "--load", "-10"], "load"),
+        (&["run", "--dt", "-0.001"], "dt"),
+        (&["one-rep-max", &search_scene, "--start-kg", "-5"], "load"),
+        (
+            &["one-rep-max", &search_scene, "--step-kg", "-1"],
+            "--step-kg",
+        ),
+    ];
+    for (args, names) in cases {
+        let o = squatjump(args);
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {e}");
+        assert!(
+            e.contains(names) && e.contains("must be") && !e.contains("unexpected argument"),
+            "{args:?}: {e}"
+        );
+    }
+}
+
+/// The binary with `args`, its standard output on `stdout`, its standard error captured.
+fn spawn_with_stdout(args: &[&str], stdout: std::process::Stdio) -> std::process::Child {
+    std::process::Command::new(env!("CARGO_BIN_EXE_squatjump"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .stdout(stdout)
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("run squatjump")
+}
+
+/// A full standard output (/dev/full) is an output error: exit 5 and the operating system's
+/// reason, not an internal error.
+#[test]
+fn a_full_standard_output_is_an_output_error() {
+    for args in [
+        &["run", "--json"][..],
+        &["run"][..],
+        &["run", "--csv", "-"][..],
+    ] {
+        let full = std::fs::OpenOptions::new()
+            .write(true)
+            .open("/dev/full")
+            .expect("/dev/full");
+        let o = spawn_with_stdout(args, full.into())
+            .wait_with_output()
+            .unwrap();
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(5), "{args:?}: {e}");
+        assert!(
+            e.contains("error: writing to standard output: No space left on device"),
+            "{args:?}: {e}"
+        );
+        assert!(!e.contains("internal error"), "{args:?}: {e}");
+    }
+}
+
+/// A reader that closes the pipe early (`| head -1`) ends the command quietly, exit 0, as
+/// other Unix tools do: `run --csv -` writes some 700 KB, far more than a pipe holds.
+#[test]
+fn a_closed_pipe_ends_quietly() {
+    let mut child = spawn_with_stdout(&["run", "--csv", "-"], std::process::Stdio::piped());
+    drop(child.stdout.take());
+    let o = child.wait_with_output().unwrap();
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(0), "{e}");
+    assert!(e.is_empty(), "{e}");
 }

@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use clap::{Parser, Subcommand, ValueEnum};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand, ValueEnum};
 
 use squatjump::scene::TorqueModel;
 use squatjump::{search, Override, StopAt};
@@ -20,6 +20,27 @@ use super::{search as search_cli, sweep};
 pub(crate) struct Cli {
     #[command(subcommand)]
     pub(crate) command: Command,
+}
+
+/// The command line's arguments, parsed. A value may be a negative number (`--load -10`):
+/// it reaches the option's own check, which says what range it must be in, instead of
+/// being taken for a flag.
+pub(crate) fn parse() -> Cli {
+    let matches = negative_numbers_allowed(Cli::command()).get_matches();
+    Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit())
+}
+
+/// `cmd` and its subcommands with every option that takes a value accepting a negative
+/// number as one.
+fn negative_numbers_allowed(cmd: clap::Command) -> clap::Command {
+    cmd.mut_args(|arg| {
+        if arg.get_action().takes_values() {
+            arg.allow_negative_numbers(true)
+        } else {
+            arg
+        }
+    })
+    .mut_subcommands(negative_numbers_allowed)
 }
 
 #[derive(Clone, Copy, ValueEnum)]

@@ -3,6 +3,7 @@
 use squatjump::{bench, output};
 
 use super::args::{SceneArgs, Until};
+use super::out::{out, outln};
 use super::progress::progress;
 
 #[derive(clap::Args)]
@@ -77,12 +78,12 @@ pub(crate) fn bench(a: &BenchArgs) -> anyhow::Result<()> {
             activation_clock: sc.activation.clock.name(),
             hold_s: sc.hold_s,
         };
-        println!("{}", serde_json::to_string_pretty(&out)?);
+        outln!("{}", serde_json::to_string_pretty(&out)?)?;
     } else {
-        print!(
+        out!(
             "{}",
             output::bench_text(&sc, &report, a.until.name(), a.seed)
-        );
+        )?;
     }
     Ok(())
 }

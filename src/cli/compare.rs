@@ -7,6 +7,7 @@ use rayon::prelude::*;
 use squatjump::{analysis, output, Model, Override, RolloutOptions};
 
 use super::args::SceneArgs;
+use super::out::{out, outln};
 
 #[derive(clap::Args)]
 /// `squatjump compare`.
@@ -98,9 +99,9 @@ pub(crate) fn compare(a: &CompareArgs) -> anyhow::Result<()> {
         )?;
     }
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&runs)?);
+        outln!("{}", serde_json::to_string_pretty(&runs)?)?;
     } else {
-        print!("{}", output::compare_table_of(&base, &condition, &runs));
+        out!("{}", output::compare_table_of(&base, &condition, &runs))?;
     }
     Ok(())
 }

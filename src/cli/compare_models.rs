@@ -4,6 +4,7 @@
 
 use std::path::PathBuf;
 
+use super::out::{out, outln};
 use squatjump::compare_models::{compare_models, table, Variant};
 use squatjump::search::{Method, SearchOptions};
 use squatjump::{output, Override};
@@ -115,7 +116,7 @@ pub(crate) fn compare_models_command(a: &CompareModelsArgs) -> anyhow::Result<()
     if let Some(path) = &a.out {
         output::write_atomic(path, serde_json::to_string_pretty(&runs)?.as_bytes())?;
     }
-    println!(
+    outln!(
         "compare-models: CMA-ES (population {}, sigma {}), budget {} per search, seed {}, {} \
          thread(s), tendon stretch at maximal isometric torque {:.2} / {:.2} / {:.2} rad, {:.0} s",
         a.population,
@@ -133,8 +134,8 @@ pub(crate) fn compare_models_command(a: &CompareModelsArgs) -> anyhow::Result<()
             .stretch_at_max_isometric_rad
             .unwrap_or(f64::NAN),
         wall
-    );
-    print!("{}", table(&scenes, &runs));
+    )?;
+    out!("{}", table(&scenes, &runs))?;
     for r in &runs {
         let vars: Vec<String> = r
             .best_variables
@@ -147,7 +148,7 @@ pub(crate) fn compare_models_command(a: &CompareModelsArgs) -> anyhow::Result<()
                 }
             })
             .collect();
-        println!(
+        outln!(
             "{} / {}: score {:.3}, h {:.3} m, {} evaluations in {:.0} s; {}",
             r.condition,
             r.variant.label(),
@@ -156,7 +157,7 @@ pub(crate) fn compare_models_command(a: &CompareModelsArgs) -> anyhow::Result<()
             r.evaluations,
             r.wall_s,
             vars.join(", ")
-        );
+        )?;
     }
     Ok(())
 }

@@ -2,6 +2,8 @@
 
 use squatjump::analysis;
 
+use super::out::StdoutError;
+
 /// The error and its causes on one line, each cause once: a cause whose text the message
 /// already shows (the library's errors print their operating-system reason themselves) is
 /// not repeated.
@@ -56,6 +58,11 @@ pub(crate) const EXIT_BAD_INPUT: u8 = 2;
 pub(crate) const EXIT_RUN_FAILED: u8 = 3;
 /// Exit code of an internal error: a bug in squatjump (a panic, a result it cannot write out).
 pub(crate) const EXIT_INTERNAL: u8 = 4;
+/// Exit code of an output error: standard output could not be written (a full disk, an I/O
+/// error). A reader that closed the pipe (`| head`) is no error: exit code 0, quietly.
+pub(crate) const EXIT_OUTPUT: u8 = 5;
+/// Exit code of success, and of a command whose reader closed standard output early.
+pub(crate) const EXIT_OK: u8 = 0;
 
 /// A run that was asked for a jump and did not produce one (exit code 3).
 #[derive(Debug)]
@@ -106,9 +113,17 @@ pub(crate) fn require_jump(what: &str, s: &analysis::RunSummary) -> anyhow::Resu
 /// The exit code of an error (see README "Errors and exit codes"): the one place causes
 /// map to codes. A run that did not jump is 3; squatjump's own failures (the command line's
 /// [`Internal`], the library's [`squatjump::Error::Internal`], a result that cannot be
-/// serialised) are 4; every other library error is the input's (a scene, an override, an
-/// option, a file, a checkpoint), 2.
+/// serialised) are 4; standard output that cannot be written is 5, and 0 (nothing to say:
+/// [`EXIT_OK`]) when its reader closed the pipe; every other library error is the input's
+/// (a scene, an override, an option, a file, a checkpoint), 2.
 pub(crate) fn exit_code(e: &anyhow::Error) -> u8 {
+    if let Some(out) = e.downcast_ref::<StdoutError>() {
+        return if out.is_closed_pipe() {
+            EXIT_OK
+        } else {
+            EXIT_OUTPUT
+        };
+    }
     if e.downcast_ref::<RunFailed>().is_some() {
         return EXIT_RUN_FAILED;
     }

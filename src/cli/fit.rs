@@ -5,6 +5,7 @@ use std::path::PathBuf;
 
 use clap::ValueEnum;
 
+use super::out::{out, outln};
 use squatjump::fit::{self, CrankCorrection, FitModel, FitOptions, VelocityWeights};
 use squatjump::output;
 use squatjump::scene::Joint;
@@ -282,15 +283,15 @@ pub fn fit_torque(a: &FitArgs) -> anyhow::Result<()> {
     }
     if a.json {
         let v = fit::report::to_json(&report, a.strength);
-        println!("{}", serde_json::to_string_pretty(&v)?);
+        outln!("{}", serde_json::to_string_pretty(&v)?)?;
     } else {
-        print!("{}", fit::report::human(&report, a.strength));
+        out!("{}", fit::report::human(&report, a.strength))?;
         if let Some(out) = &a.write_subject {
-            println!(
+            outln!(
                 "wrote {} (a copy of {})",
                 out.display(),
                 a.subject.display()
-            );
+            )?;
         }
     }
     Ok(())
@@ -318,7 +319,7 @@ pub fn subject(a: &SubjectArgs) -> anyhow::Result<()> {
     let text = subject_builder::to_ron(&s, &anthro, &a.generators_from.display().to_string())?;
     output::write_atomic(&a.out, text.as_bytes())?;
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&s)?);
+        outln!("{}", serde_json::to_string_pretty(&s)?)?;
         return Ok(());
     }
     let total = s.upper_body.mass_kg
@@ -326,43 +327,55 @@ pub fn subject(a: &SubjectArgs) -> anyhow::Result<()> {
         + s.shanks.mass_kg
         + s.foot.mass_kg
         + s.toe.links as f64 * s.toe.link_mass_kg;
-    println!(
+    outln!(
         "{}: body weight {:.2} N ({:.2} kg), model mass {:.2} kg",
         s.name,
         bw,
         bw / subject_builder::G,
         total
-    );
-    println!(
+    )?;
+    outln!(
         "{:<12} {:>9} {:>9} {:>14} {:>12}",
-        "segment", "length m", "mass kg", "COM from low m", "I kg m^2"
-    );
+        "segment",
+        "length m",
+        "mass kg",
+        "COM from low m",
+        "I kg m^2"
+    )?;
     for (n, g) in [
         ("upper body", &s.upper_body),
         ("thighs", &s.thighs),
         ("shanks", &s.shanks),
     ] {
-        println!(
+        outln!(
             "{:<12} {:>9.3} {:>9.3} {:>14.4} {:>12.5}",
-            n, g.length_m, g.mass_kg, g.com_from_lower_joint_m, g.inertia_kg_m2
-        );
+            n,
+            g.length_m,
+            g.mass_kg,
+            g.com_from_lower_joint_m,
+            g.inertia_kg_m2
+        )?;
     }
-    println!(
+    outln!(
         "{:<12} {:>9.3} {:>9.3} {:>14} {:>12.5}",
-        "foot", s.foot.sole_length_m, s.foot.mass_kg, "(polygon)", s.foot.inertia_kg_m2
-    );
-    println!(
+        "foot",
+        s.foot.sole_length_m,
+        s.foot.mass_kg,
+        "(polygon)",
+        s.foot.inertia_kg_m2
+    )?;
+    outln!(
         "{:<12} {:>9.3} {:>9.3} {:>14} {:>12.3e}",
         format!("toe {}x", s.toe.links),
         s.toe.link_length_m,
         s.toe.link_mass_kg,
         "(per link)",
         s.toe.link_inertia_kg_m2
-    );
-    println!(
+    )?;
+    outln!(
         "generators from {}; wrote {}",
         a.generators_from.display(),
         a.out.display()
-    );
+    )?;
     Ok(())
 }

@@ -7,6 +7,7 @@ use squatjump::{output, Model, RolloutOptions};
 
 use super::args::{dash, one_on_stdout, SearchArgs};
 use super::exit::RunFailed;
+use super::out::{out, outln};
 use super::progress::progress;
 use super::search::with_timings;
 
@@ -47,10 +48,10 @@ pub(crate) fn loads(a: &LoadsArgs) -> anyhow::Result<()> {
     bar.finish_and_clear();
     let json = serde_json::to_string_pretty(&report)?;
     if let Some(path) = &search.out {
-        output::write_output(path, json.as_bytes())?;
+        super::out::write_output(path, json.as_bytes())?;
     }
     if search.json {
-        println!("{json}");
+        outln!("{json}")?;
         // The human report lists these; beside JSON they go to stderr.
         for m in &report.messages {
             eprintln!("note: {m}");
@@ -60,7 +61,7 @@ pub(crate) fn loads(a: &LoadsArgs) -> anyhow::Result<()> {
         if text_to_stderr {
             eprint!("{text}");
         } else {
-            print!("{text}");
+            out!("{text}")?;
         }
     }
     if let Some(dir) = &search.report {

@@ -1,5 +1,5 @@
 //! The command-line layer: the shared arguments, one module per command (or per pair of
-//! commands that belong together), progress bars, and errors with their exit codes.
+//! commands that belong together), standard output, progress bars, and errors with their exit codes.
 
 pub(crate) mod args;
 pub(crate) mod bench;
@@ -9,6 +9,7 @@ pub(crate) mod exit;
 pub(crate) mod fit;
 pub(crate) mod loads;
 pub(crate) mod one_rep_max;
+pub(crate) mod out;
 pub(crate) mod profile;
 pub(crate) mod progress;
 pub(crate) mod run;

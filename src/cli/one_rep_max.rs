@@ -8,6 +8,7 @@ use squatjump::{output, Model, Override, RolloutOptions};
 
 use super::args::{dash, one_on_stdout, SearchArgs};
 use super::exit::RunFailed;
+use super::out::{out, outln};
 use super::progress::progress;
 use super::search::with_timings;
 
@@ -114,10 +115,10 @@ pub(crate) fn one_rep_max(a: &OneRepMaxArgs) -> anyhow::Result<()> {
     bar.finish_and_clear();
     let json = serde_json::to_string_pretty(&report)?;
     if let Some(path) = &search.out {
-        output::write_output(path, json.as_bytes())?;
+        super::out::write_output(path, json.as_bytes())?;
     }
     if let (Some(path), Some(lift)) = (&a.csv, &lift) {
-        output::write_output(path, &output::record_csv(&lift.record)?)?;
+        super::out::write_output(path, &output::record_csv(&lift.record)?)?;
     }
     if let (Some(path), Some(kg), Some(t)) =
         (&search.write_scene, report.one_rep_max_kg, &report.timings)
@@ -125,14 +126,14 @@ pub(crate) fn one_rep_max(a: &OneRepMaxArgs) -> anyhow::Result<()> {
         let mut loaded = predict::with_load(&sc, kg);
         loaded.search_bounds = options.bounds;
         let best = with_timings(&loaded, &Goal::Lift(options.standing), t)?;
-        output::write_output(path, squatjump::scene::to_ron(&best)?.as_bytes())?;
+        super::out::write_output(path, squatjump::scene::to_ron(&best)?.as_bytes())?;
     }
     if search.json {
-        println!("{json}");
+        outln!("{json}")?;
     } else if text_to_stderr {
         eprint!("{}", output::predict::one_rep_max_text(&sc, &report));
     } else {
-        print!("{}", output::predict::one_rep_max_text(&sc, &report));
+        out!("{}", output::predict::one_rep_max_text(&sc, &report))?;
     }
     if a.csv.is_some() && lift.is_none() {
         eprintln!("note: no load was lifted, so no CSV was written");

@@ -8,6 +8,7 @@ use squatjump::search::{self, goal_name, goal_terms, Goal};
 
 use super::args::{ProfileArgs, SceneArgs};
 use super::exit::RunFailed;
+use super::out::{out, outln};
 use super::search::run_profile;
 
 /// `squatjump profile`.
@@ -65,9 +66,9 @@ pub(crate) fn profile(a: &ProfileCommandArgs) -> anyhow::Result<()> {
     )?;
     if a.json {
         let report = search::ProfileReport::new(&sc, &goal, &vars, &best_x, best_score, p);
-        println!("{}", serde_json::to_string_pretty(&report.value()?)?);
+        outln!("{}", serde_json::to_string_pretty(&report.value()?)?)?;
     } else {
-        println!(
+        outln!(
             "{} — {} ({}), activation clock {}, hold {} s, score {:.4} at the given timings",
             sc.name,
             goal_name(&goal),
@@ -75,8 +76,8 @@ pub(crate) fn profile(a: &ProfileCommandArgs) -> anyhow::Result<()> {
             sc.activation.clock.name(),
             sc.hold_s,
             best_score
-        );
-        print!("{}", output::intervals_text(&p, &vars));
+        )?;
+        out!("{}", output::intervals_text(&p, &vars))?;
     }
     Ok(())
 }

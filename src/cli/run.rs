@@ -7,6 +7,7 @@ use squatjump::{analysis, output, Model, RolloutOptions};
 
 use super::args::{dash, one_on_stdout, OverrideArgs};
 use super::exit::{require_jump, Internal};
+use super::out::{out, outln};
 
 #[derive(clap::Args)]
 /// `squatjump run`.
@@ -73,7 +74,7 @@ pub(crate) fn run(a: &RunArgs) -> anyhow::Result<()> {
         write_csv(path, &sc, &summary, &result)?;
     }
     if let Some(path) = &a.sto {
-        output::write_output(path, &output::sto::record_sto(&sc.name, &result.record))?;
+        super::out::write_output(path, &output::sto::record_sto(&sc.name, &result.record))?;
     }
     if let Some(dir) = &a.report {
         output::report::write_report(
@@ -105,13 +106,13 @@ pub(crate) fn run(a: &RunArgs) -> anyhow::Result<()> {
         )?;
     }
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&summary)?);
+        outln!("{}", serde_json::to_string_pretty(&summary)?)?;
     } else {
         let text = output::human_summary_of(&sc, &condition, &summary, &analysis::extras(&result));
         if text_to_stderr {
             eprint!("{text}");
         } else {
-            print!("{text}");
+            out!("{text}")?;
         }
     }
     require_jump(&format!("the run of {}", sc.name), &summary)
@@ -131,9 +132,10 @@ fn write_csv(
         s.push(".json");
         PathBuf::from(s)
     });
-    output::write_output(path, &output::record_csv(&result.record)?)?;
+    super::out::write_output(path, &output::record_csv(&result.record)?)?;
     match sidecar {
         Some(p) => output::write_atomic(&p, &output::run_settings_json(sc, summary)?)?,
+        None if output::is_stdout(path) => {}
         None => eprintln!(
             "note: {} is not a regular file, so no settings JSON is written beside it",
             path.display()

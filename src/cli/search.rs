@@ -12,6 +12,7 @@ use squatjump::{analysis, output, Model, RolloutOptions};
 
 use super::args::{MethodArg, SearchArgs};
 use super::exit::{require_jump, Internal};
+use super::out::{out, outln};
 use super::progress::progress;
 
 /// `squatjump match`.
@@ -210,10 +211,10 @@ pub(crate) fn run_search(
     let report = SearchReport::new(sc, &goal, &vars, &options, &result, best_run, profile);
     let json = serde_json::to_string_pretty(&report)?;
     if let Some(path) = &a.out {
-        output::write_output(path, json.as_bytes())?;
+        super::out::write_output(path, json.as_bytes())?;
     }
     if let Some(path) = &a.write_scene {
-        output::write_output(path, squatjump::scene::to_ron(&best_scene)?.as_bytes())?;
+        super::out::write_output(path, squatjump::scene::to_ron(&best_scene)?.as_bytes())?;
     }
     let best = BestRun {
         scene: &best_scene,
@@ -223,13 +224,13 @@ pub(crate) fn run_search(
         write_search_report(dir, sc, &goal, &report, &best, &result)?;
     }
     if a.json {
-        println!("{json}");
+        outln!("{json}")?;
     } else {
         let text = search_text(sc, &goal, &report, &vars, &best, options.threads);
         if text_to_stderr {
             eprint!("{text}");
         } else {
-            print!("{text}");
+            out!("{text}")?;
         }
     }
     if !result.interrupted {

@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use squatjump::sweep::{merge, slurm, store, Plan, Shard};
 
 use super::exit::RunFailed;
+use super::out::{out, outln};
 use super::progress::progress;
 
 /// `squatjump sweep`.
@@ -99,12 +100,12 @@ fn absolute(p: &Path) -> anyhow::Result<PathBuf> {
 pub(crate) fn sweep(a: &SweepArgs) -> anyhow::Result<()> {
     let plan = Plan::load(&a.sweep)?;
     if a.check {
-        println!(
+        outln!(
             "{}: {} points ({}), every scene valid",
             plan.file.name,
             plan.points.len(),
             plan.file.action.name()
-        );
+        )?;
         return Ok(());
     }
     let out = a
@@ -126,7 +127,7 @@ pub(crate) fn sweep(a: &SweepArgs) -> anyhow::Result<()> {
         let host = std::fs::read_to_string("/proc/sys/kernel/hostname")
             .map(|h| h.trim().to_string())
             .unwrap_or_else(|_| "this machine".into());
-        print!(
+        out!(
             "{}",
             slurm::script(
                 &plan,
@@ -136,7 +137,7 @@ pub(crate) fn sweep(a: &SweepArgs) -> anyhow::Result<()> {
                 &absolute(out)?,
                 &host
             )
-        );
+        )?;
         return Ok(());
     }
     let shard = match a.shard.as_deref() {
@@ -173,7 +174,7 @@ pub(crate) fn sweep(a: &SweepArgs) -> anyhow::Result<()> {
         },
     )?;
     bar.finish_and_clear();
-    println!(
+    outln!(
         "{}: shard {}/{} of {} points: {} points, {} skipped (done before), {} run, {} failed, {:.2} s on {threads} thread(s)",
         plan.file.name,
         shard.k,
@@ -184,19 +185,19 @@ pub(crate) fn sweep(a: &SweepArgs) -> anyhow::Result<()> {
         report.ran,
         report.failed.len(),
         start.elapsed().as_secs_f64()
-    );
+    )?;
     for (i, e) in &report.failed {
         eprintln!("point {i} failed: {e}");
     }
     if shard == Shard::ALL {
         let t = merge::write(out)?;
         let (c, j) = merge::table_paths(out);
-        println!(
+        outln!(
             "wrote {} and {} ({} rows)",
             c.display(),
             j.display(),
             t.rows.len()
-        );
+        )?;
     }
     if !report.failed.is_empty() {
         return Err(RunFailed(format!(
@@ -214,7 +215,7 @@ pub(crate) fn sweep_merge(a: &MergeArgs) -> anyhow::Result<()> {
     let t = merge::write(&a.dir)?;
     let (c, j) = merge::table_paths(&a.dir);
     let ok = t.rows.iter().filter(|r| r.status == "ok").count();
-    println!(
+    outln!(
         "{}: {} points: {ok} ok, {} failed, {} missing; wrote {} and {}",
         t.name,
         t.rows.len(),
@@ -222,7 +223,7 @@ pub(crate) fn sweep_merge(a: &MergeArgs) -> anyhow::Result<()> {
         t.missing.len(),
         c.display(),
         j.display()
-    );
+    )?;
     for r in t.rows.iter().filter(|r| r.status == "failed") {
         eprintln!(
             "point {} failed: {}",
@@ -239,7 +240,7 @@ pub(crate) fn sweep_merge(a: &MergeArgs) -> anyhow::Result<()> {
         };
         let chart = merge::sensitivity_chart(&t, &spec)?;
         let (svg, png) = merge::write_chart(&a.dir, &chart)?;
-        println!("wrote {} and {}", svg.display(), png.display());
+        outln!("wrote {} and {}", svg.display(), png.display())?;
     }
     let problems: Vec<String> = [("missing", &t.missing), ("failed", &t.failed)]
         .into_iter()

@@ -49,27 +49,13 @@ pub const CSV_COLUMNS: [&str; 26] = [
     "cop_x",
 ];
 
-/// The path that names standard output where a command writes one file (`--csv -`).
+/// The path that names standard output where a command writes one file (`--csv -`); the
+/// command line writes it (the library writes files only).
 pub const STDOUT: &str = "-";
 
 /// Whether `path` is `-`, standard output.
 pub fn is_stdout(path: &Path) -> bool {
     path.as_os_str() == STDOUT
-}
-
-/// Writes a command's output file: `-` is standard output, any other path goes to
-/// [`write_atomic`].
-pub fn write_output(path: &Path, bytes: &[u8]) -> Result<()> {
-    if !is_stdout(path) {
-        return write_atomic(path, bytes);
-    }
-    let mut out = std::io::stdout().lock();
-    out.write_all(bytes)
-        .and_then(|()| out.flush())
-        .map_err(|source| Error::Io {
-            path: path.to_path_buf(),
-            source,
-        })
 }
 
 /// The path a chain of symbolic links ends at (`path` itself if it is none); the end may
