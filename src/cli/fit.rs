@@ -5,11 +5,12 @@ use std::path::PathBuf;
 
 use clap::ValueEnum;
 
-use super::out::{out, outln};
 use squatjump::fit::{self, CrankCorrection, FitModel, FitOptions, VelocityWeights};
 use squatjump::output;
 use squatjump::scene::Joint;
 use squatjump::subject_builder::{self, Anthropometrics, ComRule};
+
+use super::out::{out, outln};
 
 /// The joint of `--joint`.
 #[derive(Clone, Copy, ValueEnum)]
