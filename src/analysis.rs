@@ -33,6 +33,9 @@ impl From<[f64; 3]> for JointValues {
 pub struct RunSummary {
     /// "jumped" | "no_takeoff" | "fell" | "diverged".
     pub outcome: Outcome,
+    /// After a jump, what met the ground first: "feet", or "fell" (another part of the body:
+    /// the flight-time figures then do not apply); null before a landing or without a jump.
+    pub landing: Option<crate::rollout::Landing>,
     /// Origin of the activation clock: "start" (t = 0) or "release" (the end of the hold).
     pub activation_clock: &'static str,
     /// Duration of the static hold at the start, s.
@@ -156,6 +159,7 @@ pub fn summarize(r: &RolloutResult) -> RunSummary {
     let have_push = valid && !push.is_empty();
     RunSummary {
         outcome: r.outcome,
+        landing: r.landed_on.filter(|_| r.outcome == Outcome::Jumped),
         activation_clock: r.activation_clock.name(),
         hold_s: r.hold_s,
         jump_height_m: toe.map(|s| s.com_v[1].max(0.0).powi(2) / (2.0 * g)),
@@ -194,8 +198,11 @@ fn peak_time(rows: &[crate::rollout::Sample]) -> Option<f64> {
 pub fn extras(r: &RolloutResult) -> RunExtras {
     let push = &r.record[push_off_rows(r)];
     let peak = peak_time(push);
-    let flight = match (r.toe_off, r.landing) {
-        (Some(a), Some(b)) if r.outcome == Outcome::Jumped => Some(r.record[b].t - r.record[a].t),
+    // A flight time only when the flight ended on the feet (docs/model.md §3.6).
+    let flight = match (r.toe_off, r.landing, r.landed_on) {
+        (Some(a), Some(b), Some(crate::rollout::Landing::Feet)) if r.outcome == Outcome::Jumped => {
+            Some(r.record[b].t - r.record[a].t)
+        }
         _ => None,
     };
     let valid = r.outcome != Outcome::Diverged && !push.is_empty();

@@ -317,6 +317,7 @@ pub fn build(a: &Anthropometrics, template: &Subject, name: &str) -> Result<Subj
             ..tt.clone()
         },
         generators: template.generators.clone(),
+        segment_radius_m: tidy(template.segment_radius_m * s),
     };
     // The sole's heel and ball must stay exactly on the outline after rounding.
     let ball = subject.foot.sole_length_m;

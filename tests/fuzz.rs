@@ -615,7 +615,7 @@ fn extreme_rollout(i: u64) -> Result<(Outcome, String), String> {
     }
     let scene = squatjump::load_scene(&scene_path(name), &o).map_err(|e| e.to_string())?;
     let model = Model::try_build(&scene).map_err(|e| format!("BUILD FAILED: {e}"))?;
-    let result = squatjump::simulate(
+    let result = squatjump::rollout::simulate_with_poses(
         &model,
         RolloutOptions {
             protocol: Protocol::SquatJump(StopAt::Landing),
@@ -624,9 +624,18 @@ fn extreme_rollout(i: u64) -> Result<(Outcome, String), String> {
     );
     let summary = analysis::summarize(&result);
     let shown = ron::to_string(&summary).unwrap();
+    let below = lowest_axis_point_m(&scene, &result.poses);
     let problem = match result.outcome {
         Outcome::Jumped if shown.contains("NaN") || shown.contains("inf") => {
             format!("a jumped run reports a non-finite value: {shown}")
+        }
+        // No jump with the COM falling at toe-off (a collapse is a fall).
+        Outcome::Jumped if summary.com_vy_toe_off_m_s.is_none_or(|v| v <= 0.0) => {
+            format!("a jump with the COM falling at toe-off: {shown}")
+        }
+        // No body below the ground (the segments meet the floor).
+        _ if result.outcome != Outcome::Diverged && below < -0.01 => {
+            format!("a segment axis {below:.3} m below the floor: {shown}")
         }
         Outcome::Diverged => match summary.diverged_at {
             Some(d) if d.t_s.is_finite() && d.t_s > 0.0 && d.t_s <= scene.integration.end_s => {
@@ -638,6 +647,22 @@ fn extreme_rollout(i: u64) -> Result<(Outcome, String), String> {
         _ => String::new(),
     };
     Ok((result.outcome, problem))
+}
+
+/// The lowest point of the segments' axes (ankle, knee, hip, vertex) over a record of poses,
+/// relative to the floor (the plate's top at the start), m.
+fn lowest_axis_point_m(scene: &squatjump::Scene, poses: &[squatjump::rollout::Pose]) -> f64 {
+    let s = &scene.subject;
+    let lengths = [s.shanks.length_m, s.thighs.length_m, s.upper_body.length_m];
+    let floor = poses.first().map_or(0.0, |p| f64::from(p.plate_top_y));
+    let mut lowest = f64::INFINITY;
+    for p in poses {
+        for (seg, l) in p.segments[1..].iter().zip(lengths) {
+            let (y, a) = (f64::from(seg[1]), f64::from(seg[2]));
+            lowest = lowest.min(y).min(y + l * a.sin());
+        }
+    }
+    lowest - floor
 }
 
 fn extreme_batch(n: u64) -> Tally {
@@ -689,8 +714,10 @@ fn a_hundred_rollouts_at_extreme_settings_all_end_with_an_outcome() {
         t.rejected + t.jumped + t.no_takeoff + t.fell + t.diverged,
         100
     );
-    // Most draws lie inside the documented ranges and jump.
-    assert!(t.jumped > 30, "{t:?}");
+    // Most draws carry 0-210 kg on generators 0.08-6 times as strong: the heavy ones collapse
+    // (the plate unloads while the COM falls), which counted as a jump until collapses became
+    // falls (12 jumped and 73 fell of these 100; 30+ had "jumped"). The light, strong ones jump.
+    assert!(t.jumped >= 8 && t.fell > 50, "{t:?}");
 }
 
 #[test]

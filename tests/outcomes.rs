@@ -1,5 +1,7 @@
 //! Honest outcomes (no jump that did not happen): impossible thresholds and absurd
-//! magnitudes are refused with their range, through the CLI and the library.
+//! magnitudes are refused with their range; the body meets the floor (a fall after take-off
+//! lands as `fell`, with no flight figures); a collapse is a fall, not a jump. Through the
+//! CLI and the library.
 
 mod common;
 
@@ -147,4 +149,167 @@ fn the_shipped_scenes_lie_inside_the_ranges() {
             "{name}"
         );
     }
+}
+
+/// The lowest point of the segments' axes (ankle, knee, hip, vertex) over a record of poses,
+/// relative to the floor (the plate's top at the start), m.
+fn lowest_axis_point_m(scene: &squatjump::Scene, poses: &[squatjump::rollout::Pose]) -> f64 {
+    let s = &scene.subject;
+    let lengths = [s.shanks.length_m, s.thighs.length_m, s.upper_body.length_m];
+    let floor = poses.first().map_or(0.0, |p| f64::from(p.plate_top_y));
+    let mut lowest = f64::INFINITY;
+    for p in poses {
+        for (seg, l) in p.segments[1..].iter().zip(lengths) {
+            let (y, a) = (f64::from(seg[1]), f64::from(seg[2]));
+            lowest = lowest.min(y).min(y + l * a.sin());
+        }
+    }
+    lowest - floor
+}
+
+/// The published SJ+50kg timings rotate the body backwards after toe-off: it used to pass
+/// through the floor (head and barbell below the plate, `com_y` −0.70 m) and report a 0.61 m
+/// flight-time height. Now the segments and the barbell meet the floor: the take-off stays a
+/// jump (exit 0), the landing is `fell`, and no flight figure is given.
+#[test]
+fn a_body_that_falls_after_take_off_lands_as_fell_and_never_passes_the_floor() {
+    let out = common::squatjump(&["run", scene_path("sj_50kg.ron").to_str().unwrap(), "--json"]);
+    assert_eq!(out.status.code(), Some(0), "{}", common::stderr(&out));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["outcome"], "jumped");
+    assert_eq!(v["landing"], "fell", "{v}");
+    assert!(v["jump_height_m"].as_f64().unwrap() > 0.0);
+    let text = common::stdout(&common::squatjump(&[
+        "run",
+        scene_path("sj_50kg.ron").to_str().unwrap(),
+    ]));
+    assert!(text.contains("landing: fell"), "{text}");
+    let flight = text
+        .lines()
+        .find(|l| l.contains("jump height (from flight time)"))
+        .unwrap();
+    assert!(flight.split_whitespace().nth(5) == Some("-"), "{flight}");
+
+    // Run on to the end time: whatever the body does, no segment axis goes below the floor
+    // by more than the contact's few millimetres (it stays a capsule radius above it at rest).
+    for contact in ["rigid", "compliant-plate"] {
+        let sc = common::scene(
+            "sj_50kg.ron",
+            &[squatjump::Override::Contact(contact.into())],
+        );
+        let model = squatjump::Model::build(&sc);
+        let r = squatjump::rollout::simulate_with_poses(
+            &model,
+            squatjump::RolloutOptions::jump(squatjump::StopAt::End),
+        );
+        let lowest = lowest_axis_point_m(&sc, &r.poses);
+        assert!(
+            lowest > -0.005,
+            "{contact}: a segment axis {lowest:.3} m below the floor"
+        );
+        let com_y = r
+            .record
+            .iter()
+            .map(|s| s.com[1])
+            .fold(f64::INFINITY, f64::min);
+        assert!(com_y > 0.0, "{contact}: COM down to {com_y:.3} m");
+    }
+}
+
+/// A jump that lands on its feet says so, and keeps its flight figures.
+#[test]
+fn a_jump_that_lands_on_its_feet_keeps_its_flight_time() {
+    let out = common::squatjump(&["run", scene_path("sj_bw.ron").to_str().unwrap(), "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["landing"], "feet");
+    let sc = common::scene("sj_bw.ron", &[]);
+    let r = common::run(&sc);
+    assert!(squatjump::analysis::extras(&r).flight_time_s.is_some());
+}
+
+/// `run sj_bw --load 300` reported `jumped` with the COM falling at 1.5 m/s at "toe-off": the
+/// plate unloaded because the body fell. That is a fall (exit 3), with no toe-off figures.
+#[test]
+fn a_collapse_is_a_fall_not_a_jump() {
+    let out = common::squatjump(&[
+        "run",
+        scene_path("sj_bw.ron").to_str().unwrap(),
+        "--load",
+        "300",
+        "--json",
+    ]);
+    assert_eq!(out.status.code(), Some(3), "{}", common::stderr(&out));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["outcome"], "fell", "{v}");
+    assert!(v["jump_height_m"].is_null() && v["com_vy_toe_off_m_s"].is_null());
+    assert!(common::stderr(&out).contains("did not jump: outcome fell"));
+}
+
+/// 400 random `--set` overrides of the numeric scene fields with hostile values (0, ±1,
+/// ±1e308, 1e-300, NaN, ±inf, 1e6 …), seeded: every accepted scene that jumps leaves the
+/// plate with its COM rising, and every rejection names the field. (The sample: 71
+/// accepted, 8 of them "jumped" with h = 0 and COM vy ≤ 0.)
+#[test]
+fn random_numeric_overrides_never_report_a_jump_with_the_com_falling() {
+    use rand_chacha::rand_core::{Rng, SeedableRng};
+    use rayon::prelude::*;
+    const VALUES: [&str; 12] = [
+        "0.0", "1.0", "-1.0", "1e308", "-1e308", "1e-300", "NaN", "inf", "-inf", "1e6", "0.5",
+        "2.0",
+    ];
+    let base = common::scene("sj_bw.ron", &[]);
+    let mut paths = Vec::new();
+    fn walk(v: &serde_json::Value, here: String, out: &mut Vec<String>) {
+        match v {
+            serde_json::Value::Object(m) => {
+                for (k, x) in m {
+                    let p = if here.is_empty() {
+                        k.clone()
+                    } else {
+                        format!("{here}.{k}")
+                    };
+                    walk(x, p, out);
+                }
+            }
+            serde_json::Value::Number(_) => out.push(here),
+            _ => {}
+        }
+    }
+    walk(
+        &serde_json::to_value(&base).unwrap(),
+        String::new(),
+        &mut paths,
+    );
+    assert!(paths.len() > 50, "{} numeric fields", paths.len());
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(23);
+    let draws: Vec<String> = (0..400)
+        .map(|_| {
+            let p = &paths[(rng.next_u64() % paths.len() as u64) as usize];
+            let v = VALUES[(rng.next_u64() % VALUES.len() as u64) as usize];
+            format!("{p}={v}")
+        })
+        .collect();
+    let problems: Vec<String> = draws
+        .par_iter()
+        .filter_map(|set| {
+            let sc = match squatjump::load_scene(&scene_path("sj_bw.ron"), &sets(&[set])) {
+                Ok(sc) => sc,
+                Err(e) => {
+                    let field = set.split('=').next().unwrap();
+                    let shown = e.to_string();
+                    return (!shown.contains(field)).then(|| format!("{set}: {shown}"));
+                }
+            };
+            let model = squatjump::Model::try_build(&sc).ok()?;
+            let r = squatjump::simulate(
+                &model,
+                squatjump::RolloutOptions::jump(squatjump::StopAt::ToeOff),
+            );
+            let s = squatjump::analysis::summarize(&r);
+            let falling = s.com_vy_toe_off_m_s.is_none_or(|v| v <= 0.0);
+            (s.outcome == squatjump::Outcome::Jumped && falling)
+                .then(|| format!("{set}: jumped with COM vy {:?}", s.com_vy_toe_off_m_s))
+        })
+        .collect();
+    assert!(problems.is_empty(), "{problems:#?}");
 }

@@ -162,6 +162,8 @@ impl World {
                 },
                 toe_joint_anchors: p.toe_joint_anchors.iter().map(anchors).collect(),
                 contact_colliders: p.contact_colliders.iter().map(|c| collider[c]).collect(),
+                body_colliders: p.body_colliders.iter().map(|c| collider[c]).collect(),
+                floor_collider: collider[&p.floor_collider],
             });
         }
         Some((w, places))
@@ -244,12 +246,21 @@ pub struct Placement {
     /// The foot polygon's and the toe links' colliders, foot first then ball to tip: the
     /// force plate sums their contacts in this order, whatever else the world holds.
     pub contact_colliders: Vec<ColliderHandle>,
+    /// The capsules of the shanks, thighs and upper body, and the barbell's disc: the parts
+    /// that meet the ground only when the body falls (docs/model.md §3.6).
+    pub body_colliders: Vec<ColliderHandle>,
+    /// The floor around the plate, which the body colliders meet (never the feet).
+    pub floor_collider: ColliderHandle,
 }
 
 /// Collision group of the foot and toe colliders.
 const FOOT_GROUP: Group = Group::GROUP_1;
 /// Collision group of the ground.
 const GROUND_GROUP: Group = Group::GROUP_2;
+/// Collision group of the shanks', thighs' and upper body's capsules and the barbell's disc.
+const BODY_GROUP: Group = Group::GROUP_3;
+/// Collision group of the floor around the plate.
+const FLOOR_GROUP: Group = Group::GROUP_4;
 
 /// World positions and segment angles of the start posture.
 #[derive(Debug, Clone, Copy)]
@@ -378,6 +389,9 @@ impl Model {
             toe: &toe,
         };
         let joints = joints::build(&mut sets, scene, &pose, &bodies, plate.sink);
+        // Last, so that the parts above keep their handles (and rapier its solver order).
+        let body_contact =
+            segments::build_colliders(&mut sets, scene, &segs, plate.ground, plate.sink);
         let mut bodies_set = sets.bodies;
         let colliders = sets.colliders;
         // rapier folds the additional mass properties in at the first step; do it now so that
@@ -432,6 +446,8 @@ impl Model {
                 main_joint_anchors: joints.main,
                 toe_joint_anchors: joints.toe,
                 contact_colliders,
+                body_colliders: body_contact.colliders,
+                floor_collider: body_contact.floor,
             },
             params: integration_parameters(scene),
             gravity: vec2(0.0, -scene.gravity_m_s2),

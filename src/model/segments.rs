@@ -1,11 +1,13 @@
 //! The segments above the foot: shanks, thighs and the upper body (with the barbell folded
-//! into it), placed at the start posture; they have no colliders.
+//! into it), placed at the start posture, and the capsules and disc with which they meet the
+//! floor when the body falls (docs/model.md §3.6).
 
 use crate::engine::rapier::prelude::*;
 use crate::engine::{vec2, DVec2};
 use crate::scene::Scene;
 
-use super::{dynamic, Sets, StartPose};
+use super::{dynamic, Sets, StartPose, BODY_GROUP, FLOOR_GROUP, GROUND_GROUP};
+use crate::engine::real;
 
 /// The segments' bodies, and where the barbell sits on the upper body.
 pub(super) struct Segments {
@@ -69,5 +71,84 @@ pub(super) fn build(sets: &mut Sets, scene: &Scene, pose: &StartPose, down: DVec
         thighs,
         upper_body,
         barbell_local,
+    }
+}
+
+/// Share of the shanks' length above the ankle that has no capsule (the foot covers it).
+const SHANK_FREE_FRACTION: f64 = 0.25;
+
+/// Half the width of the floor around the plate, m: far past anywhere a body can fall.
+const FLOOR_HALF_WIDTH_M: f64 = 50.0;
+
+/// The colliders with which the body above the feet meets the ground.
+pub(super) struct BodyColliders {
+    /// Shanks', thighs' and upper body's capsules, then the barbell's disc.
+    pub colliders: Vec<ColliderHandle>,
+    /// The floor.
+    pub floor: ColliderHandle,
+}
+
+/// The floor (a wide fixed box whose top is flush with the plate's at the start, `sink`
+/// below y = 0) and, on the segments, capsules along their axes from joint to joint (the
+/// upper body's from the hip to the vertex, the shanks' from a quarter of their length above
+/// the ankle) with the subject's `segment_radius_m`, and a
+/// disc of the plates' radius at the barbell's centre. They have no mass (the segments'
+/// mass properties are the subject's), they meet the floor and the plate only (never the
+/// feet or each other), and the force plate does not read them.
+pub(super) fn build_colliders(
+    sets: &mut Sets,
+    scene: &Scene,
+    segs: &Segments,
+    ground: RigidBodyHandle,
+    sink: f64,
+) -> BodyColliders {
+    let s = &scene.subject;
+    let body_groups = InteractionGroups::new(
+        BODY_GROUP,
+        FLOOR_GROUP.union(GROUND_GROUP),
+        InteractionTestMode::And,
+    );
+    let floor_groups = InteractionGroups::new(FLOOR_GROUP, BODY_GROUP, InteractionTestMode::And);
+    let (bodies, colliders) = (&mut sets.bodies, &mut sets.colliders);
+    let floor = colliders.insert_with_parent(
+        ColliderBuilder::cuboid(real(FLOOR_HALF_WIDTH_M), 0.5)
+            .translation(vec2(0.0, -sink - 0.5))
+            .friction(real(scene.friction))
+            .collision_groups(floor_groups)
+            .build(),
+        ground,
+        bodies,
+    );
+    let r = s.segment_radius_m;
+    let part = |shape: ColliderBuilder| {
+        shape
+            .density(0.0)
+            .friction(real(scene.friction))
+            .collision_groups(body_groups)
+            .build()
+    };
+    let mut out = Vec::with_capacity(4);
+    // The shanks' capsule leaves out the quarter above the ankle: the foot covers it, and a
+    // foot sinking into a soft contact must not read as the shins on the ground.
+    for (body, length, from) in [
+        (
+            segs.shanks,
+            s.shanks.length_m,
+            SHANK_FREE_FRACTION * s.shanks.length_m,
+        ),
+        (segs.thighs, s.thighs.length_m, 0.0),
+        (segs.upper_body, s.upper_body.length_m, 0.0),
+    ] {
+        let capsule =
+            ColliderBuilder::capsule_from_endpoints(vec2(from, 0.0), vec2(length, 0.0), real(r));
+        out.push(colliders.insert_with_parent(part(capsule), body, bodies));
+    }
+    if let (Some(b), Some(at)) = (&scene.barbell, segs.barbell_local) {
+        let disc = ColliderBuilder::ball(real(b.disc_radius_m())).translation(at);
+        out.push(colliders.insert_with_parent(part(disc), segs.upper_body, bodies));
+    }
+    BodyColliders {
+        colliders: out,
+        floor,
     }
 }

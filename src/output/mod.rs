@@ -210,10 +210,20 @@ pub fn model_label(scene: &Scene) -> String {
     label
 }
 
+/// The landing, when the body (not the feet) met the ground first after the flight.
+fn landing_note(s: &RunSummary) -> &'static str {
+    match s.landing {
+        Some(crate::rollout::Landing::Fell) => {
+            "; landing: fell (another part of the body met the ground before the feet: no flight-time figures)"
+        }
+        _ => "",
+    }
+}
+
 /// The human summary of a run, with the athlete's measured values beside the simulated ones.
 pub fn human_summary(scene: &Scene, s: &RunSummary, x: &RunExtras) -> String {
     let mut out = format!(
-        "{} — model {}, contact {}, dt {} s, activation clock {}, hold {} s\n  outcome: {}{}\n  {:<34} {:>10} {:>10}\n",
+        "{} — model {}, contact {}, dt {} s, activation clock {}, hold {} s\n  outcome: {}{}{}\n  {:<34} {:>10} {:>10}\n",
         scene.name,
         model_label(scene),
         scene.contact,
@@ -232,6 +242,7 @@ pub fn human_summary(scene: &Scene, s: &RunSummary, x: &RunExtras) -> String {
                 s.limit_violations.join(", ")
             ),
         },
+        landing_note(s),
         "",
         "simulated",
         "measured"

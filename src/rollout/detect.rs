@@ -39,7 +39,13 @@ impl Rollout<'_> {
     pub(super) fn fell(&self) -> bool {
         let k = &self.state.kin;
         let upright = k.upper_sin > 0.0;
-        k.com[1] < 0.5 * self.state.start_com_y || !upright
+        k.com[1] < 0.5 * self.state.start_com_y || !upright || self.body_on_ground()
+    }
+
+    /// A plate unloading while the COM moves down is a collapse, not a take-off: the body
+    /// falls off its own feet (docs/model.md §8.3).
+    pub(super) fn collapsed_at(&self, row: usize) -> bool {
+        self.record.samples[row].com_v[1] <= 0.0
     }
 
     /// The end time: the outcome once the model's last step is taken.

@@ -121,6 +121,24 @@ impl Rollout<'_> {
         (fx, impulse.y / dt, cop)
     }
 
+    /// Whether a body collider (a segment's capsule or the barbell's disc) pressed on the
+    /// floor or the plate during the step: a contact with a positive normal impulse (a
+    /// manifold point can look touching with none).
+    pub(super) fn body_on_ground(&self) -> bool {
+        let w = &self.world;
+        let p = self.place;
+        let grounds = [p.floor_collider, p.handles.plate_collider];
+        p.body_colliders.iter().any(|&c| {
+            grounds.iter().any(|&g| {
+                w.narrow_phase.contact_pair(c, g).is_some_and(|pair| {
+                    pair.manifolds()
+                        .iter()
+                        .any(|m| m.points.iter().any(|pt| pt.data.impulse > 0.0))
+                })
+            })
+        })
+    }
+
     pub(super) fn track_constraints(&mut self) {
         let c = &mut self.state.constraint;
         let b = &self.world.bodies;

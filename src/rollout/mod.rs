@@ -37,7 +37,7 @@ pub use control::{ControlInput, Controller};
 pub use options::{Drive, RolloutOptions, StepPhase};
 pub use protocol::{Phase, Protocol, Standing, StopAt};
 pub use record::{
-    record_capacity, ConstraintErrors, Divergence, Outcome, Pose, RolloutResult, Sample,
+    record_capacity, ConstraintErrors, Divergence, Landing, Outcome, Pose, RolloutResult, Sample,
     MAX_TOE_LINKS, RECORD_FLIGHT_S, RECORD_PUSH_OFF_S,
 };
 pub use snapshot::{HoldSnapshot, SnapshotError};
@@ -124,6 +124,7 @@ struct Detectors {
     toe_off: Option<usize>,
     toe_off_candidate: Option<usize>,
     landing: Option<usize>,
+    landed_on: Option<Landing>,
     outcome: Option<Outcome>,
     divergence: Option<Divergence>,
     /// Limits broken inside the current toe-off candidate's confirmation window.
@@ -340,6 +341,7 @@ impl<'m> Rollout<'m> {
             poses: self.record.poses,
             toe_off: e.toe_off,
             landing: e.landing,
+            landed_on: e.landed_on,
             limit_violations,
             constraint: self.state.constraint,
             steps: self.state.steps,

@@ -71,8 +71,9 @@ pub enum Outcome {
     Jumped,
     /// Reached the end time without leaving the ground.
     NoTakeoff,
-    /// Collapsed before toe-off (COM below half its start height, or the upper body past
-    /// horizontal).
+    /// Collapsed before toe-off: the COM below half its start height, the upper body past
+    /// horizontal, a part of the body above the feet on the ground, or the plate unloading
+    /// while the COM moves down (the body falling off its feet, not a take-off).
     Fell,
     /// The state became non-finite or a velocity exploded.
     Diverged,
@@ -89,6 +90,27 @@ impl Outcome {
             Outcome::Fell => "fell",
             Outcome::Diverged => "diverged",
             Outcome::Stood => "stood",
+        }
+    }
+}
+
+/// What met the ground first after a flight (docs/model.md §3.6).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Landing {
+    /// The feet: the vertical GRF back over the toe-off threshold, the COM falling.
+    Feet,
+    /// Another part of the body (a shank, thigh, the upper body or the barbell) touched the
+    /// floor or the plate before the feet did: the flight's figures do not apply.
+    Fell,
+}
+
+impl Landing {
+    /// The name used in outputs.
+    pub fn name(self) -> &'static str {
+        match self {
+            Landing::Feet => "feet",
+            Landing::Fell => "fell",
         }
     }
 }
@@ -136,6 +158,8 @@ pub struct RolloutResult {
     pub toe_off: Option<usize>,
     /// Index in `record` of the landing row.
     pub landing: Option<usize>,
+    /// What landed at that row: the feet, or another part of the body.
+    pub landed_on: Option<Landing>,
     /// Anatomical limits broken during the push-off (docs/model.md §8.7), e.g. "knee > 180 deg".
     pub limit_violations: Vec<String>,
     /// Largest constraint errors.

@@ -191,6 +191,17 @@ pub struct Subject {
     pub toe: Toe,
     /// Torque generators.
     pub generators: Generators,
+    /// Radius of the capsules that give the shanks, thighs and upper body their contact with
+    /// the ground (docs/model.md §3.6), m; 0.05 when a subject file leaves it out.
+    #[serde(default = "default_segment_radius_m")]
+    pub segment_radius_m: f64,
+}
+
+/// The segment capsules' radius of a subject file that gives none, m.
+pub const DEFAULT_SEGMENT_RADIUS_M: f64 = 0.05;
+
+fn default_segment_radius_m() -> f64 {
+    DEFAULT_SEGMENT_RADIUS_M
 }
 
 /// Where a scene's subject comes from.
@@ -214,7 +225,30 @@ pub struct Barbell {
     pub distance_from_hip_m: f64,
 }
 
+/// Mass of the bar without plates, kg (docs/model.md §4).
+const BAR_MASS_KG: f64 = 20.0;
+/// Radius of the bar, m.
+const BAR_RADIUS_M: f64 = 0.025;
+
+/// Radius of the plates that make up `plates_kg` on a bar: linear from 0.08 m (5 kg) to
+/// 0.17 m (30 kg), clamped outside.
+fn plate_radius_m(plates_kg: f64) -> f64 {
+    let s = ((plates_kg - 5.0) / 25.0).clamp(0.0, 1.0);
+    0.08 + s * (0.17 - 0.08)
+}
+
 impl Barbell {
+    /// Radius of the disc that gives the barbell its contact with the ground (docs/model.md
+    /// §3.6): its plates' radius by the model of [`Barbell::for_load`], the bar's own under
+    /// 20 kg, m.
+    pub fn disc_radius_m(&self) -> f64 {
+        if self.mass_kg < BAR_MASS_KG {
+            BAR_RADIUS_M
+        } else {
+            plate_radius_m(self.mass_kg - BAR_MASS_KG)
+        }
+    }
+
     /// The barbell of docs/model.md §4 and §15 for an extra load (kg): a bar alone under 20 kg, then a
     /// 20 kg bar plus plates whose radius grows linearly from 0.08 m (5 kg) to 0.17 m (30 kg).
     /// Returns `None` for no load.
@@ -222,15 +256,12 @@ impl Barbell {
         if load_kg <= 0.0 {
             return None;
         }
-        const BAR_MASS: f64 = 20.0;
-        const BAR_RADIUS: f64 = 0.025;
-        let inertia = if load_kg < BAR_MASS {
-            0.5 * load_kg * BAR_RADIUS * BAR_RADIUS
+        let inertia = if load_kg < BAR_MASS_KG {
+            0.5 * load_kg * BAR_RADIUS_M * BAR_RADIUS_M
         } else {
-            let plates = load_kg - BAR_MASS;
-            let s = ((plates - 5.0) / 25.0).clamp(0.0, 1.0);
-            let r = 0.08 + s * (0.17 - 0.08);
-            0.5 * BAR_MASS * BAR_RADIUS * BAR_RADIUS + 0.5 * plates * r * r
+            let plates = load_kg - BAR_MASS_KG;
+            let r = plate_radius_m(plates);
+            0.5 * BAR_MASS_KG * BAR_RADIUS_M * BAR_RADIUS_M + 0.5 * plates * r * r
         };
         Some(Barbell {
             mass_kg: load_kg,

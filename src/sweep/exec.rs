@@ -209,10 +209,7 @@ fn run_value(sc: &crate::scene::Scene, until: Until) -> Result<Value> {
         Until::End => StopAt::End,
     };
     let measured = crate::scene::load_measured_grf(sc)?;
-    let result = simulate(
-        &Model::try_build(sc)?,
-        RolloutOptions::jump(stop),
-    );
+    let result = simulate(&Model::try_build(sc)?, RolloutOptions::jump(stop));
     let summary = analysis::summarize_against(&result, measured.as_ref());
     let extras = analysis::extras(&result);
     let mut v = to_value(&summary)?;

@@ -49,6 +49,10 @@ pub(super) fn detect(r: &mut Rollout<'_>, standing: Standing, at: StepEnd) -> Op
         return None;
     }
     if at.grf_y < r.model.scene.toe_off_threshold_n {
+        // A plate unloading under a falling body is a collapse, not a flight.
+        if r.collapsed_at(at.row) {
+            return Some(Outcome::Fell);
+        }
         // A lift allows no flight phase: the first dip ends it.
         r.events.toe_off = Some(at.row);
         return Some(Outcome::Jumped);

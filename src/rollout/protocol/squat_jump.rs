@@ -5,7 +5,7 @@
 #[cfg(doc)]
 use super::Protocol;
 use super::{Phase, StepEnd};
-use crate::rollout::record::{Outcome, RECORD_FLIGHT_S, RECORD_PUSH_OFF_S};
+use crate::rollout::record::{Landing, Outcome, RECORD_FLIGHT_S, RECORD_PUSH_OFF_S};
 use crate::rollout::{Rollout, StepPhase};
 use crate::scene::Scene;
 
@@ -90,6 +90,9 @@ fn confirm_toe_off(
     if r.state.t - r.record.samples[c].t < r.model.scene.toe_off_confirm_s - 1e-12 {
         return None;
     }
+    if r.collapsed_at(c) {
+        return Some(Outcome::Fell);
+    }
     r.events.toe_off = Some(c);
     if r.state.slot_attached {
         probe(StepPhase::ReleaseStart);
@@ -99,16 +102,19 @@ fn confirm_toe_off(
     (stop == StopAt::ToeOff).then_some(Outcome::Jumped)
 }
 
-/// Landing: after 20 ms of flight, the COM falling and the GRF back over the threshold.
+/// Landing: after 20 ms of flight, the COM falling and the GRF back over the threshold (on
+/// the feet), or any other part of the body pressing on the floor or the plate first (a fall).
 fn landing(r: &mut Rollout<'_>, to: usize, stop: StopAt, at: StepEnd) -> Option<Outcome> {
+    if r.events.landing.is_some() {
+        return None;
+    }
     let flying = r.state.t - r.record.samples[to].t;
     let falling = r.state.kin.com_v[1] < 0.0;
-    if r.events.landing.is_none()
-        && flying > 0.02
-        && falling
-        && at.grf_y > r.model.scene.toe_off_threshold_n
-    {
+    let body = r.body_on_ground();
+    let feet = flying > 0.02 && falling && at.grf_y > r.model.scene.toe_off_threshold_n;
+    if body || feet {
         r.events.landing = Some(at.row);
+        r.events.landed_on = Some(if body { Landing::Fell } else { Landing::Feet });
         if stop == StopAt::Landing {
             return Some(Outcome::Jumped);
         }
