@@ -333,6 +333,16 @@ impl Condition {
     }
 }
 
+/// The landing, when the body (not the feet) met the ground first after the flight.
+fn landing_note(s: &RunSummary) -> &'static str {
+    match s.landing {
+        Some(crate::rollout::Landing::Fell) => {
+            "; landing: fell (another part of the body met the ground before the feet: no flight-time figures)"
+        }
+        _ => "",
+    }
+}
+
 /// The human summary of a run, with the athlete's measured values beside the simulated ones.
 pub fn human_summary(scene: &Scene, s: &RunSummary, x: &RunExtras) -> String {
     human_summary_of(scene, &Condition::default(), s, x)
@@ -349,7 +359,7 @@ pub fn human_summary_of(
     let measured = condition.measured_label();
     let w = measured.chars().count().max(10);
     let mut out = format!(
-        "{} — model {}, contact {}, dt {} s, activation clock {}, hold {} s\n  outcome: {}{}\n  {:<34} {:>10} {:>w$}\n",
+        "{} — model {}, contact {}, dt {} s, activation clock {}, hold {} s\n  outcome: {}{}{}\n  {:<34} {:>10} {:>w$}\n",
         condition.title(&scene.name),
         model_label(scene),
         scene.contact,
@@ -368,6 +378,7 @@ pub fn human_summary_of(
                 s.limit_violations.join(", ")
             ),
         },
+        landing_note(s),
         "",
         "simulated",
         measured
