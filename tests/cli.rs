@@ -21,6 +21,7 @@ fn run_json_has_exactly_the_documented_keys() {
     keys.sort();
     let mut expect = vec![
         "outcome",
+        "landing",
         "activation_clock",
         "hold_s",
         "jump_height_m",

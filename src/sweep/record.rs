@@ -8,6 +8,7 @@ use crate::search::{ProfileReport, SearchReport};
 pub fn result_keys(action: &Action) -> &'static [&'static str] {
     const RUN: &[&str] = &[
         "outcome",
+        "landing",
         "activation_clock",
         "hold_s",
         "jump_height_m",
