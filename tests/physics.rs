@@ -143,11 +143,14 @@ fn halving_the_time_step_on_16_drawn_timing_sets_stays_within_its_measured_bound
     let h = |sc: &squatjump::Scene| {
         summarize(&squatjump::simulate(&Model::build(sc), options)).jump_height_m
     };
-    for (name, measured_mm) in [
-        ("sj_bw.ron", 1.33),
-        ("sj_bw_model_a.ron", 1.71),
-        ("sj_25kg.ron", 1.22),
-        ("sj_50kg.ron", 0.69),
+    // The drawn sets that jump at both steps, of 16: a set whose plate unloads while the COM
+    // falls is a collapse (outcome fell), not a jump of h = 0 as it once counted. Measured:
+    // 15 (SJbw), 9 (Model A), 15 (SJ+25kg), 5 (SJ+50kg).
+    for (name, measured_mm, min_jumps) in [
+        ("sj_bw.ron", 1.33, 14),
+        ("sj_bw_model_a.ron", 1.71, 8),
+        ("sj_25kg.ron", 1.22, 14),
+        ("sj_50kg.ron", 0.69, 4),
     ] {
         let base = scene(name, &[]);
         let (mut worst, mut jumps) = (0.0f64, 0);
@@ -162,7 +165,7 @@ fn halving_the_time_step_on_16_drawn_timing_sets_stays_within_its_measured_bound
                 jumps += 1;
             }
         }
-        assert!(jumps >= 12, "{name}: only {jumps} of 16 sets jump");
+        assert!(jumps >= min_jumps, "{name}: only {jumps} of 16 sets jump");
         assert!(
             worst <= 1.5 * measured_mm,
             "{name}: halving dt moves h by up to {worst:.3} mm (measured {measured_mm})"

@@ -68,9 +68,10 @@ fn jump_height_falls_with_load_and_a_load_past_no_take_off_is_left_out() {
         );
         assert!(p.in_fit);
     }
-    // 300 kg (five times the body mass): no take-off, said so, and out of the fit.
+    // 300 kg (five times the body mass): no take-off, said so, and out of the fit. The best
+    // run collapses (the plate unloads while the COM falls): its outcome is a fall.
     let heavy = &r.points[3];
-    assert_eq!(heavy.outcome, Outcome::NoTakeoff, "{heavy:?}");
+    assert_eq!(heavy.outcome, Outcome::Fell, "{heavy:?}");
     assert_eq!(heavy.jump_height_m, None);
     assert!(!heavy.in_fit);
     assert_eq!(r.no_takeoff_loads, vec![300.0]);

@@ -5,7 +5,7 @@
 
 use crate::output::plots::{Chart, Mark, Panel, Series, SeriesKind};
 use crate::rollout::{RolloutResult, Sample};
-use crate::scene::{GrfCurve, Joint, Scene};
+use crate::scene::{GrfCurve, Joint, Scene, Targets};
 
 /// One recorded run to plot, with its legend label.
 #[derive(Debug, Clone, Copy)]
@@ -126,38 +126,7 @@ fn single_chart(
 /// GRF curve, if it has one (times relative to toe-off).
 pub fn run_charts(scene: &Scene, runs: &[PlotRun], measured: Option<&GrfCurve>) -> Vec<Chart> {
     let t = &scene.targets;
-    let mut grf_marks = Vec::new();
-    if let (Some(f), Some(before)) = (t.peak_grf_n, t.peak_grf_before_toe_off_s) {
-        grf_marks.push(Mark::Point {
-            x: -before,
-            y: f,
-            label: format!(
-                "measured peak {f:.0} N, {:.0} ms before toe-off",
-                before * 1e3
-            ),
-        });
-    } else if let Some(f) = t.peak_grf_n {
-        grf_marks.push(Mark::HLine {
-            y: f,
-            label: format!("measured peak {f:.0} N"),
-        });
-    }
-    let mut grf = single_chart(
-        "grf",
-        "Vertical ground reaction force",
-        "N",
-        runs,
-        |s| s.grf_y,
-        grf_marks,
-    );
-    if let Some(curve) = measured {
-        grf.panels[0].series.push(Series {
-            label: "measured".into(),
-            points: curve.clone(),
-            color: 7,
-            kind: SeriesKind::Dashed,
-        });
-    }
+    let grf = grf_chart(t, runs, measured);
     let angle_target = |j: Joint| match j {
         Joint::Hip => t.hip_angle_deg,
         Joint::Knee => t.knee_angle_deg,
@@ -229,6 +198,58 @@ pub fn run_charts(scene: &Scene, runs: &[PlotRun], measured: Option<&GrfCurve>) 
         |s| s.global_power,
         Vec::new(),
     );
+    let com = com_chart(t, runs);
+    vec![
+        grf,
+        angles,
+        velocities,
+        activations,
+        torques,
+        powers,
+        global,
+        com,
+    ]
+}
+
+/// The vertical GRF against time, with the measured peak and curve where there are any.
+fn grf_chart(t: &Targets, runs: &[PlotRun], measured: Option<&GrfCurve>) -> Chart {
+    let mut grf_marks = Vec::new();
+    if let (Some(f), Some(before)) = (t.peak_grf_n, t.peak_grf_before_toe_off_s) {
+        grf_marks.push(Mark::Point {
+            x: -before,
+            y: f,
+            label: format!(
+                "measured peak {f:.0} N, {:.0} ms before toe-off",
+                before * 1e3
+            ),
+        });
+    } else if let Some(f) = t.peak_grf_n {
+        grf_marks.push(Mark::HLine {
+            y: f,
+            label: format!("measured peak {f:.0} N"),
+        });
+    }
+    let mut grf = single_chart(
+        "grf",
+        "Vertical ground reaction force",
+        "N",
+        runs,
+        |s| s.grf_y,
+        grf_marks,
+    );
+    if let Some(curve) = measured {
+        grf.panels[0].series.push(Series {
+            label: "measured".into(),
+            points: curve.clone(),
+            color: 7,
+            kind: SeriesKind::Dashed,
+        });
+    }
+    grf
+}
+
+/// The centre of mass's height and vertical velocity, with the measured toe-off velocity.
+fn com_chart(t: &Targets, runs: &[PlotRun]) -> Chart {
     let mut com = single_chart("com", "Centre of mass", "m", runs, |s| s.com[1], Vec::new());
     com.panels[0].title = "height".into();
     let mut vy = single_chart("", "", "m/s", runs, |s| s.com_v[1], Vec::new()).panels;
@@ -244,16 +265,7 @@ pub fn run_charts(scene: &Scene, runs: &[PlotRun], measured: Option<&GrfCurve>) 
         );
     }
     com.panels.extend(vy);
-    vec![
-        grf,
-        angles,
-        velocities,
-        activations,
-        torques,
-        powers,
-        global,
-        com,
-    ]
+    com
 }
 
 /// The convergence curve of a search: best score against evaluations, as steps (the best

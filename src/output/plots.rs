@@ -5,6 +5,7 @@
 use std::path::Path;
 use std::sync::OnceLock;
 
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -299,50 +300,7 @@ fn draw<DB: DrawingBackend>(
                 });
             }
         }
-        let label_style = ("sans-serif", 12).into_font().color(&BLACK);
-        for m in &panel.marks {
-            match m {
-                Mark::Point { x, y, label } => {
-                    c.draw_series(std::iter::once(
-                        EmptyElement::at((*x, *y))
-                            + Cross::new((0, 0), 6, BLACK.stroke_width(2))
-                            + Text::new(label.clone(), (8, -14), label_style.clone()),
-                    ))
-                    .map_err(e)?;
-                }
-                Mark::HLine { y, label } => {
-                    c.draw_series(DashedLineSeries::new(
-                        [(xs.start, *y), (xs.end, *y)],
-                        6,
-                        4,
-                        BLACK.stroke_width(1),
-                    ))
-                    .map_err(e)?;
-                    c.draw_series(std::iter::once(Text::new(
-                        label.clone(),
-                        (xs.start + 0.02 * (xs.end - xs.start), *y),
-                        label_style.clone(),
-                    )))
-                    .map_err(e)?;
-                }
-                Mark::VLine { x, label } => {
-                    let grey = RGBColor(120, 120, 120);
-                    c.draw_series(DashedLineSeries::new(
-                        [(*x, ys.start), (*x, ys.end)],
-                        3,
-                        3,
-                        grey.stroke_width(1),
-                    ))
-                    .map_err(e)?;
-                    c.draw_series(std::iter::once(Text::new(
-                        label.clone(),
-                        (*x, ys.start + 0.08 * (ys.end - ys.start)),
-                        ("sans-serif", 12).into_font().color(&grey),
-                    )))
-                    .map_err(e)?;
-                }
-            }
-        }
+        draw_marks(&mut c, &panel.marks, &xs, &ys)?;
         if legend {
             c.configure_series_labels()
                 .position(SeriesLabelPosition::UpperLeft)
@@ -351,6 +309,61 @@ fn draw<DB: DrawingBackend>(
                 .label_font(("sans-serif", 12))
                 .draw()
                 .map_err(e)?;
+        }
+    }
+    Ok(())
+}
+
+/// The marks of a panel: crosses with labels at points, dashed horizontal and vertical lines.
+fn draw_marks<DB: DrawingBackend>(
+    c: &mut ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    marks: &[Mark],
+    xs: &std::ops::Range<f64>,
+    ys: &std::ops::Range<f64>,
+) -> std::result::Result<(), String> {
+    let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    let label_style = ("sans-serif", 12).into_font().color(&BLACK);
+    for m in marks {
+        match m {
+            Mark::Point { x, y, label } => {
+                c.draw_series(std::iter::once(
+                    EmptyElement::at((*x, *y))
+                        + Cross::new((0, 0), 6, BLACK.stroke_width(2))
+                        + Text::new(label.clone(), (8, -14), label_style.clone()),
+                ))
+                .map_err(e)?;
+            }
+            Mark::HLine { y, label } => {
+                c.draw_series(DashedLineSeries::new(
+                    [(xs.start, *y), (xs.end, *y)],
+                    6,
+                    4,
+                    BLACK.stroke_width(1),
+                ))
+                .map_err(e)?;
+                c.draw_series(std::iter::once(Text::new(
+                    label.clone(),
+                    (xs.start + 0.02 * (xs.end - xs.start), *y),
+                    label_style.clone(),
+                )))
+                .map_err(e)?;
+            }
+            Mark::VLine { x, label } => {
+                let grey = RGBColor(120, 120, 120);
+                c.draw_series(DashedLineSeries::new(
+                    [(*x, ys.start), (*x, ys.end)],
+                    3,
+                    3,
+                    grey.stroke_width(1),
+                ))
+                .map_err(e)?;
+                c.draw_series(std::iter::once(Text::new(
+                    label.clone(),
+                    (*x, ys.start + 0.08 * (ys.end - ys.start)),
+                    ("sans-serif", 12).into_font().color(&grey),
+                )))
+                .map_err(e)?;
+            }
         }
     }
     Ok(())
