@@ -87,6 +87,7 @@ fn profile_options(only: Option<Vec<usize>>, span: f64, threads: usize) -> searc
         tolerance: 0.5,
         step: 2,
         inner_budget: 60,
+        budget: usize::MAX, // unbounded: the walks go to their ends
         span: Some(span),
         only,
         seed: 5,

@@ -95,7 +95,8 @@ pub fn run_settings_json(scene: &Scene, summary: &RunSummary) -> Result<Vec<u8>>
 
 /// The intervals of a profile, one line per variable and version, e.g.
 /// `hip_ramp_s  153.0 ms: 141.0–166.0 ms within +0.5 (others re-optimised)`; an end marked
-/// `≤`/`≥` is where the walk stopped (a bound or the span), not where the score rose.
+/// `≤`/`≥` is where the walk stopped (a bound, the span or the end of its share of the
+/// budget: then the line says which end is unresolved), not where the score rose.
 pub fn intervals_text(
     p: &crate::search::ProfileResult,
     vars: &[crate::search::Variable],
@@ -126,12 +127,28 @@ pub fn intervals_text(
             };
             format!("{mark}{:.*}", prec, x * scale)
         };
-        for (what, [lo, hi], [olo, ohi]) in [
-            ("others re-optimised", i.profile, i.profile_open),
-            ("others fixed", i.fixed, i.fixed_open),
+        for (what, [lo, hi], [olo, ohi], spent) in [
+            (
+                "others re-optimised",
+                i.profile,
+                i.profile_open,
+                i.budget_exhausted,
+            ),
+            (
+                "others fixed",
+                i.fixed,
+                i.fixed_open,
+                i.fixed_budget_exhausted,
+            ),
         ] {
+            let unresolved = match spent {
+                [true, true] => "; both ends unresolved: budget exhausted",
+                [true, false] => "; low end unresolved: budget exhausted",
+                [false, true] => "; high end unresolved: budget exhausted",
+                [false, false] => "",
+            };
             out += &format!(
-                "  {:<16} {:>7.*}{unit}: {}–{}{unit} ({what})\n",
+                "  {:<16} {:>7.*}{unit}: {}–{}{unit} ({what}{unresolved})\n",
                 i.name,
                 prec,
                 i.best * scale,
@@ -140,7 +157,17 @@ pub fn intervals_text(
             );
         }
     }
-    out += &format!("  ({} evaluations in {:.1} s)\n", p.evaluations, p.wall_s);
+    out += &format!(
+        "  ({} evaluations of at most {} in {:.1} s)\n",
+        p.evaluations, p.budget, p.wall_s
+    );
+    let spent = |i: &crate::search::Interval| {
+        (i.budget_exhausted.iter().chain(&i.fixed_budget_exhausted)).any(|&b| b)
+    };
+    if p.intervals.iter().any(spent) {
+        out += "  note: walks ran out of their share of the interval budget: their ends are \
+                 unresolved and the intervals may be wider (raise --interval-budget)\n";
+    }
     if let Some((s, _)) = &p.better {
         out += &format!(
             "  note: the walks met a better score, {s:.4}: the search had not converged\n"

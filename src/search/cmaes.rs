@@ -6,6 +6,12 @@ use crate::scene::Scene;
 use super::evaluator::Evaluator;
 use super::{current, Variable};
 
+/// The textbook population of CMA-ES over `n` variables, 4 + floor(3 ln n), used when none
+/// is given.
+pub(super) fn default_population(n: usize) -> usize {
+    4 + (3.0 * (n as f64).ln()).floor() as usize
+}
+
 pub(super) fn cmaes_search(
     ev: &Evaluator,
     scene: &Scene,
@@ -21,7 +27,7 @@ pub(super) fn cmaes_search(
         .zip(vars)
         .map(|(c, v)| ((c - v.lo) / (v.hi - v.lo)).clamp(0.0, 1.0))
         .collect();
-    let lambda = population.unwrap_or(4 + (3.0 * (n as f64).ln()).floor() as usize);
+    let lambda = population.unwrap_or_else(|| default_population(n));
     let remaining = ev
         .stop_after
         .unwrap_or(usize::MAX)

@@ -31,6 +31,11 @@ pub const INTERVAL_TOLERANCE: f64 = 0.5;
 pub const PROFILE_STEP_MS: u32 = 8;
 /// Intervals: evaluations of each re-optimisation of the other variables.
 pub const PROFILE_BUDGET: usize = 80;
+/// Intervals: most evaluations of all the walks together, shared equally among them (two
+/// per variable: 3 000 each for SJbw's five timings). The default `match` of SJbw needs
+/// 7 760 in all and 1 974 for its longest walk (the hip ramp upwards), its `optimize` 3 856
+/// and 1 079: neither is cut short.
+pub const INTERVAL_BUDGET: usize = 30_000;
 
 /// Simulated annealing's cooling fraction for a goal when none is given: 0.1 matching, 0.2
 /// otherwise.

@@ -26,7 +26,7 @@ pub use crate::scene::ScoreTerm;
 pub use checkpoint::{fingerprint, Checkpoint, SavedResult};
 pub use driver::{check_method, default_cycles, search, Method, SearchOptions, SearchResult};
 pub use objective::{check_targets, match_score, score, term_values, FAILURE_SCORE};
-pub use profile::{profile, Interval, ProfileOptions, ProfileResult};
+pub use profile::{check_interval_budget, profile, Interval, ProfileOptions, ProfileResult};
 pub use report::{goal_name, goal_terms, interval_maps, named_values, ProfileReport, SearchReport};
 use variables::snap;
 pub use variables::{apply, current, variables, Goal, Part, Variable};

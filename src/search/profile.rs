@@ -4,7 +4,10 @@
 //!
 //! Each variable and direction is one sequential walk outwards from the best value; the walks
 //! run in parallel and each is deterministic (its inner searches are seeded from the seed, the
-//! variable and the direction), so the intervals do not depend on the thread count.
+//! variable and the direction), so the intervals do not depend on the thread count. The
+//! evaluations are bounded: each walk gets an equal share of [`ProfileOptions::budget`], fixed
+//! before the walks start (never a counter shared between them), and a walk that runs out
+//! reports its end as open and unresolved.
 
 use rayon::prelude::*;
 use serde::Serialize;
@@ -23,6 +26,11 @@ pub struct ProfileOptions {
     pub step: u32,
     /// Evaluations of each inner re-optimisation (CMA-ES over the other variables).
     pub inner_budget: usize,
+    /// Most evaluations of all the walks together, inner re-optimisations included. Each of
+    /// the walks (two per variable) gets `budget / walks`; a walk stops before an evaluation
+    /// (or a re-optimisation, at its most: the inner budget rounded up to whole generations,
+    /// plus two) that its share cannot pay for.
+    pub budget: usize,
     /// Farthest distance from the best value that a walk goes, in the variable's units
     /// (`None`: to the bounds). An interval that reaches it is reported as open there.
     pub span: Option<f64>,
@@ -51,6 +59,15 @@ pub struct Interval {
     pub profile_open: [bool; 2],
     /// The same for `fixed`.
     pub fixed_open: [bool; 2],
+    /// Whether each end of `profile` is unresolved because its walk ran out of its share of
+    /// the budget: the end is then open (the last value found inside), and the true end
+    /// lies farther out.
+    pub budget_exhausted: [bool; 2],
+    /// The same for `fixed`.
+    pub fixed_budget_exhausted: [bool; 2],
+    /// Evaluations of each end's walk (others fixed and re-optimised), each at most the
+    /// walk's share of the budget.
+    pub walk_evaluations: [usize; 2],
 }
 
 /// What [`profile`] found.
@@ -64,6 +81,8 @@ pub struct ProfileResult {
     pub intervals: Vec<Interval>,
     /// Objective calls, inner searches included.
     pub evaluations: usize,
+    /// The most evaluations allowed ([`ProfileOptions::budget`]).
+    pub budget: usize,
     /// The lowest score any walk met, and where, when it is below `best_score`: the search
     /// had not converged, and the intervals are relative to a best that is not the best.
     pub better: Option<(f64, Vec<f64>)>,
@@ -76,8 +95,10 @@ struct Walk {
     lowest: Option<(f64, Vec<f64>)>,
     fixed_end: f64,
     fixed_open: bool,
+    fixed_exhausted: bool,
     profile_end: f64,
     profile_open: bool,
+    profile_exhausted: bool,
     evaluations: usize,
 }
 
@@ -111,6 +132,8 @@ pub fn profile(
         .clone()
         .unwrap_or_else(|| (0..vars.len()).collect());
     let tasks: Vec<(usize, f64)> = which.iter().flat_map(|&i| [(i, -1.0), (i, 1.0)]).collect();
+    check_interval_budget(options.budget, tasks.len())?;
+    let share = options.budget / tasks.len();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(options.threads.max(1))
         .build()
@@ -121,7 +144,7 @@ pub fn profile(
         tasks
             .par_iter()
             .map(|&(i, dir)| {
-                let w = walk(scene, vars, goal, best_x, level, i, dir, options);
+                let w = walk(scene, vars, goal, best_x, (level, share), i, dir, options);
                 let n = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
                 progress(n, tasks.len());
                 w
@@ -153,6 +176,9 @@ pub fn profile(
             profile: [lo.profile_end, hi.profile_end],
             profile_open: [lo.profile_open, hi.profile_open],
             fixed_open: [lo.fixed_open, hi.fixed_open],
+            budget_exhausted: [lo.profile_exhausted, hi.profile_exhausted],
+            fixed_budget_exhausted: [lo.fixed_exhausted, hi.fixed_exhausted],
+            walk_evaluations: [lo.evaluations, hi.evaluations],
         });
     }
     Ok(ProfileResult {
@@ -160,9 +186,24 @@ pub fn profile(
         best_score,
         intervals,
         evaluations,
+        budget: options.budget,
         better,
         wall_s: start.elapsed().as_secs_f64(),
     })
+}
+
+/// Refuses an interval budget below the number of walks (`walks`, two per variable), which
+/// would leave a walk nothing.
+pub fn check_interval_budget(budget: usize, walks: usize) -> Result<()> {
+    if budget < walks {
+        return Err(Error::option(
+            "interval_budget",
+            format!(
+                "must be at least the number of walks, {walks} (two per variable), got {budget}"
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// Deterministic seed of one walk's inner searches.
@@ -186,6 +227,8 @@ struct Walker<'a> {
     o: &'a ProfileOptions,
     /// How far the walk may go: the span, or the variable's bound.
     limit: f64,
+    /// This walk's share of the budget.
+    share: usize,
     evaluations: usize,
     lowest: Option<(f64, Vec<f64>)>,
 }
@@ -202,6 +245,18 @@ impl Walker<'_> {
         }
     }
 
+    /// Whether the share still pays for `cost` more evaluations.
+    fn affords(&self, cost: usize) -> bool {
+        self.evaluations + cost <= self.share
+    }
+
+    /// The most evaluations one re-optimisation over `others` costs: CMA-ES stops at the
+    /// first generation at or past the inner budget; then the two candidate points.
+    fn inner_cost(&self, others: usize) -> usize {
+        let lambda = super::cmaes::default_population(others).max(1);
+        self.o.inner_budget.max(1).div_ceil(lambda) * lambda + 2
+    }
+
     fn note(&mut self, s: f64, p: &[f64]) {
         if self.lowest.as_ref().is_none_or(|l| s < l.0) {
             self.lowest = Some((s, p.to_vec()));
@@ -209,8 +264,9 @@ impl Walker<'_> {
     }
 
     /// Others fixed: one resolution at a time until the score leaves the level or the limit
-    /// is reached. Returns the last value inside, and whether the walk stayed open.
-    fn fixed(&mut self) -> (f64, bool) {
+    /// is reached (or the share of the budget spent). Returns the last value inside, whether
+    /// the walk stayed open, and whether the budget stopped it.
+    fn fixed(&mut self) -> (f64, bool, bool) {
         let (i, best) = (self.i, self.best_x[self.i]);
         let (mut fixed_end, mut fixed_open) = (best, true);
         let mut k = 1;
@@ -218,6 +274,9 @@ impl Walker<'_> {
             let x = self.value_at(k);
             if x == fixed_end {
                 break; // reached the limit
+            }
+            if !self.affords(1) {
+                return (fixed_end, true, true);
             }
             let mut p = self.best_x.to_vec();
             p[i] = x;
@@ -231,7 +290,7 @@ impl Walker<'_> {
             fixed_end = x;
             k += 1;
         }
-        (fixed_end, fixed_open)
+        (fixed_end, fixed_open, false)
     }
 
     /// The profile value at `x` (`k` resolutions out): the best of an inner search over the
@@ -285,8 +344,9 @@ impl Walker<'_> {
 
     /// Others re-optimised: `step` resolutions at a time from the fixed walk's end (its values
     /// are inside the profile too: the profile is never worse), then the edge bisected down to
-    /// one resolution. Returns the last value inside, and whether the walk stayed open.
-    fn reoptimised(&mut self, fixed_end: f64) -> Result<(f64, bool)> {
+    /// one resolution. Returns the last value inside, whether the walk stayed open, and
+    /// whether the budget stopped it (before a re-optimisation its share cannot pay for).
+    fn reoptimised(&mut self, fixed_end: f64) -> Result<(f64, bool, bool)> {
         let (i, best) = (self.i, self.best_x[self.i]);
         let v = &self.vars[i];
         let others: Vec<Variable> = (self.vars.iter())
@@ -294,6 +354,7 @@ impl Walker<'_> {
             .filter(|&(j, _)| j != i)
             .map(|(_, w)| w.clone())
             .collect();
+        let cost = self.inner_cost(others.len());
         let mut warm: Vec<f64> = self.best_x.to_vec();
         let step = self.o.step.max(1) as usize;
         let (mut inside_k, mut profile_open) = (
@@ -306,6 +367,9 @@ impl Walker<'_> {
             let x = self.value_at(k);
             if x == self.value_at(inside_k) {
                 break; // the limit
+            }
+            if !self.affords(cost) {
+                return Ok((self.value_at(inside_k), true, true));
             }
             let (value, point) = self.inner(&others, x, k, &warm)?;
             if value > self.level {
@@ -320,6 +384,9 @@ impl Walker<'_> {
         // Bisect the edge down to one resolution.
         if let Some(mut out) = outside_k {
             while out - inside_k > 1 {
+                if !self.affords(cost) {
+                    return Ok((self.value_at(inside_k), true, true));
+                }
                 let mid = (out + inside_k) / 2;
                 let (value, point) = self.inner(&others, self.value_at(mid), mid, &warm)?;
                 if value > self.level {
@@ -330,20 +397,21 @@ impl Walker<'_> {
                 }
             }
         }
-        Ok((self.value_at(inside_k), profile_open))
+        Ok((self.value_at(inside_k), profile_open, false))
     }
 }
 
 /// Walks variable `i` from its best value in direction `dir` (-1 or +1) until the score
 /// leaves `level`: first with the others fixed (one resolution at a time), then with the
-/// others re-optimised (`step` resolutions at a time, the edge bisected).
+/// others re-optimised (`step` resolutions at a time, the edge bisected), within `share`
+/// evaluations (`(level, share)`).
 #[allow(clippy::too_many_arguments)]
 fn walk(
     scene: &Scene,
     vars: &[Variable],
     goal: &Goal,
     best_x: &[f64],
-    level: f64,
+    (level, share): (f64, usize),
     i: usize,
     dir: f64,
     o: &ProfileOptions,
@@ -366,17 +434,26 @@ fn walk(
         dir,
         o,
         limit,
+        share,
         evaluations: 0,
         lowest: None,
     };
-    let (fixed_end, fixed_open) = w.fixed();
-    let (profile_end, profile_open) = w.reoptimised(fixed_end)?;
+    let (fixed_end, fixed_open, fixed_exhausted) = w.fixed();
+    // The profile is never worse than the others fixed: a fixed walk that ran out leaves the
+    // profile's end unresolved at the same value.
+    let (profile_end, profile_open, profile_exhausted) = if fixed_exhausted {
+        (fixed_end, true, true)
+    } else {
+        w.reoptimised(fixed_end)?
+    };
     Ok(Walk {
         lowest: w.lowest,
         fixed_end,
         fixed_open,
+        fixed_exhausted,
         profile_end,
         profile_open,
+        profile_exhausted,
         evaluations: w.evaluations,
     })
 }

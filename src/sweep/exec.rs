@@ -209,10 +209,7 @@ fn run_value(sc: &crate::scene::Scene, until: Until) -> Result<Value> {
         Until::End => StopAt::End,
     };
     let measured = crate::scene::load_measured_grf(sc)?;
-    let result = simulate(
-        &Model::try_build(sc)?,
-        RolloutOptions::jump(stop),
-    );
+    let result = simulate(&Model::try_build(sc)?, RolloutOptions::jump(stop));
     let summary = analysis::summarize_against(&result, measured.as_ref());
     let extras = analysis::extras(&result);
     let mut v = to_value(&summary)?;
@@ -232,6 +229,7 @@ fn profile_value(sc: &crate::scene::Scene, action: &Action, seed: u64) -> Result
         step_ms,
         budget,
         span_ms,
+        interval_budget,
     } = action
     else {
         return Err(Error::internal("a profile point of another action"));
@@ -251,6 +249,7 @@ fn profile_value(sc: &crate::scene::Scene, action: &Action, seed: u64) -> Result
         tolerance: *tolerance,
         step: *step_ms,
         inner_budget: *budget,
+        budget: *interval_budget,
         span: span_ms.map(|ms| ms * 1e-3),
         only: None,
         seed,

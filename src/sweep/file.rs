@@ -209,6 +209,12 @@ fn default_profile_step_ms() -> u32 {
 fn default_profile_budget() -> usize {
     defaults::PROFILE_BUDGET
 }
+fn default_interval_budget() -> usize {
+    defaults::INTERVAL_BUDGET
+}
+fn is_default_interval_budget(n: &usize) -> bool {
+    *n == defaults::INTERVAL_BUDGET
+}
 
 /// What a profile measures the score of.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -281,6 +287,14 @@ pub enum Action {
         /// Farthest distance walked, ms (`None`: the bounds).
         #[serde(default)]
         span_ms: Option<f64>,
+        /// Most evaluations of all the walks together (`squatjump profile
+        /// --interval-budget`). Left out of the file's fingerprint at its default, so the
+        /// results directories of files without it stay valid.
+        #[serde(
+            default = "default_interval_budget",
+            skip_serializing_if = "is_default_interval_budget"
+        )]
+        interval_budget: usize,
     },
 }
 

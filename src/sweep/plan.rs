@@ -435,7 +435,16 @@ fn check_action(path: &Path, action: &Action, base: &Scene) -> Result<()> {
             step_ms,
             budget,
             span_ms,
+            interval_budget,
         } => {
+            let walks =
+                2 * crate::search::variables(base, &crate::search::Goal::Optimize, false).len();
+            if *interval_budget < walks {
+                return Err(bad(
+                    "interval_budget",
+                    format!("must be at least the number of walks, {walks} (two per variable), got {interval_budget}"),
+                ));
+            }
             if !(tolerance.is_finite() && *tolerance > 0.0) {
                 return Err(bad("tolerance", format!("must be > 0, got {tolerance}")));
             }

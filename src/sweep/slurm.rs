@@ -115,7 +115,10 @@ pub fn estimate(plan: &Plan, tasks: Option<usize>, cpus: usize) -> Result<Estima
             0.0,
         ),
         Action::Profile {
-            step_ms, budget, ..
+            step_ms,
+            budget,
+            interval_budget,
+            ..
         } => {
             // An upper bound: every variable walked over its whole range in both
             // directions, each value re-optimised with the inner budget (plus a generation)
@@ -126,7 +129,10 @@ pub fn estimate(plan: &Plan, tasks: Option<usize>, cpus: usize) -> Result<Estima
                 .iter()
                 .map(|v| ((v.hi - v.lo) / v.resolution / *step_ms as f64).ceil() + 2.0 * 8.0)
                 .sum();
-            (values * (*budget as f64 + 24.0), 0.0)
+            (
+                (values * (*budget as f64 + 24.0)).min(*interval_budget as f64),
+                0.0,
+            )
         }
     };
     let point_s = short * toe_off + long * run;
