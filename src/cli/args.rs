@@ -140,8 +140,10 @@ pub(crate) struct SearchArgs {
     /// Seed of every random draw.
     #[arg(long, default_value_t = 1)]
     pub(crate) seed: u64,
-    /// Most evaluations (objective calls). CMA-ES stops at the first generation boundary at
-    /// or past it, so it may evaluate up to one generation (`--population`) more.
+    /// Most evaluations (objective calls) of the search. CMA-ES stops at the first generation
+    /// boundary at or past it, so it may evaluate up to one generation (`--population`) more.
+    /// The intervals after the search cost up to --interval-budget more (--no-intervals
+    /// skips them).
     #[arg(long, default_value_t = search::defaults::BUDGET)]
     pub(crate) budget: usize,
     /// Threads (default: the machine's cores). The result does not depend on it.
@@ -209,8 +211,8 @@ pub(crate) struct SearchArgs {
     /// CMA-ES: initial step size, as a fraction of each range.
     #[arg(long, default_value_t = search::defaults::SIGMA)]
     pub(crate) sigma: f64,
-    /// Skip the intervals of how well each variable is determined (they cost about as much
-    /// as the search).
+    /// Skip the intervals of how well each variable is determined, run after the search (up
+    /// to --interval-budget evaluations; on SJbw about as much time as the search).
     #[arg(long)]
     pub(crate) no_intervals: bool,
     #[command(flatten)]
@@ -233,6 +235,11 @@ pub(crate) struct ProfileArgs {
     /// Intervals: farthest distance walked from the best value, ms (default: the bounds).
     #[arg(long)]
     pub(crate) profile_span_ms: Option<f64>,
+    /// Intervals: most evaluations of all the walks together (two walks per variable, each
+    /// given an equal share). A walk that runs out reports its end as unresolved ("budget
+    /// exhausted"), never a wrong value.
+    #[arg(long, default_value_t = search::defaults::INTERVAL_BUDGET)]
+    pub(crate) interval_budget: usize,
 }
 
 impl Until {
@@ -261,6 +268,7 @@ impl ProfileArgs {
             tolerance: self.interval_tol,
             step: self.profile_step_ms,
             inner_budget: self.profile_budget,
+            budget: self.interval_budget,
             span: self.profile_span_ms.map(|ms| ms * 1e-3),
             only: None,
             seed,
@@ -276,8 +284,12 @@ pub(crate) enum Command {
     /// table of the best runs beside the athlete's values.
     CompareModels(compare_models::CompareModelsArgs),
     /// Find the activation timings whose toe-off matches the measured one (docs/model.md §10).
+    /// Cost: the search's --budget evaluations, then the intervals' up to --interval-budget
+    /// more (--no-intervals skips them).
     Match(search_cli::MatchArgs),
     /// Find the activation timings that maximise the jump height (docs/model.md §11).
+    /// Cost: the search's --budget evaluations, then the intervals' up to --interval-budget
+    /// more (--no-intervals skips them).
     Optimize(search_cli::OptimizeArgs),
     /// Optimise the jump height at each extra load and fit H = b0 + b1 * load (docs/model.md
     /// §12): the load at which the model can no longer leave the ground. The search flags are

@@ -59,9 +59,9 @@ pub(crate) fn profile(a: &ProfileCommandArgs) -> anyhow::Result<()> {
         &sc,
         &vars,
         &goal,
-        &best_x,
-        best_score,
+        (&best_x, best_score),
         &a.profile.options(a.seed, threads),
+        None,
     )?;
     if a.json {
         let report = search::ProfileReport::new(&sc, &goal, &vars, &best_x, best_score, p);

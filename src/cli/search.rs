@@ -11,7 +11,7 @@ use squatjump::{analysis, output, Model, RolloutOptions};
 
 use super::args::{MethodArg, SearchArgs};
 use super::exit::{require_jump, Internal};
-use super::progress::progress;
+use super::progress::phase_progress;
 
 /// `squatjump match`.
 #[derive(clap::Args)]
@@ -140,17 +140,30 @@ pub(crate) fn with_timings(
     Ok(search::apply(scene, &vars, &x))
 }
 
-/// Runs the profile with a progress bar.
+/// Runs the profile with a progress bar, after one line on stderr of what it may cost:
+/// `after_search` holds the search's evaluations per second when a search ran first (the
+/// line then estimates the time and names `--no-intervals`).
 pub(crate) fn run_profile(
     sc: &squatjump::Scene,
     vars: &[search::Variable],
     goal: &Goal,
-    best_x: &[f64],
-    best_score: f64,
+    (best_x, best_score): (&[f64], f64),
     options: &search::ProfileOptions,
+    after_search: Option<f64>,
 ) -> anyhow::Result<search::ProfileResult> {
-    let walks = 2 * vars.len();
-    let bar = progress(walks as u64, "interval walks");
+    let walks = 2 * options.only.as_ref().map_or(vars.len(), Vec::len);
+    search::check_interval_budget(options.budget, walks)?;
+    let most = walks * (options.budget / walks.max(1));
+    let rest = match after_search {
+        Some(rate) if rate > 0.0 => format!(
+            " (about {:.0} s at the search's {rate:.0} evaluations/s); --no-intervals skips them",
+            most as f64 / rate
+        ),
+        Some(_) => "; --no-intervals skips them".to_string(),
+        None => String::new(),
+    };
+    eprintln!("intervals: {walks} walks, at most {most} evaluations{rest}");
+    let bar = phase_progress("intervals", walks as u64, "walks");
     let r = search::profile(sc, vars, goal, best_x, best_score, options, &|n, _| {
         bar.set_position(n as u64)
     })?;
@@ -167,6 +180,10 @@ pub(crate) fn run_search(
 ) -> anyhow::Result<()> {
     let vars = search::variables(sc, &goal, initial_activation);
     let mut options = a.options(defaults::cooling(&goal))?;
+    if !a.no_intervals {
+        // Refused before the search rather than after it.
+        search::check_interval_budget(a.profile.interval_budget, 2 * vars.len())?;
+    }
     options.resume = a
         .resume
         .as_deref()
@@ -177,7 +194,7 @@ pub(crate) fn run_search(
         .clone()
         .or_else(|| a.resume.clone())
         .map(|p| (p, a.checkpoint_every_s));
-    let bar = progress(a.budget as u64, "evaluations");
+    let bar = phase_progress("search", a.budget as u64, "evaluations");
     let result = search::search(sc, &vars, &goal, &options, &|n, best| {
         bar.set_position(n as u64);
         bar.set_message(format!("best {best:.4}"));
@@ -194,9 +211,9 @@ pub(crate) fn run_search(
             sc,
             &vars,
             &goal,
-            &result.best_x,
-            result.best_score,
+            (&result.best_x, result.best_score),
             &a.profile.options(a.seed, options.threads),
+            Some(result.evaluations as f64 / result.wall_s.max(1e-9)),
         )?)
     };
     let report = SearchReport::new(sc, &goal, &vars, &options, &result, best_run, profile);
