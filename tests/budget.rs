@@ -97,7 +97,7 @@ fn profile_takes_the_interval_budget_and_refuses_one_below_the_walks() {
         "--timings-from",
         result,
         "--interval-budget",
-        "60",
+        "400",
         "--profile-budget",
         "20",
         "--json",
@@ -106,9 +106,16 @@ fn profile_takes_the_interval_budget_and_refuses_one_below_the_walks() {
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let p: Value = serde_json::from_str(&stdout(&o)).expect("JSON");
+    // 40 evaluations a walk: room for a re-optimisation (at most 26) after a few steps.
     let evaluations = p["profile"]["evaluations"].as_u64().unwrap();
-    assert!(evaluations <= 60, "{evaluations} evaluations");
-    assert!(stderr(&o).contains("intervals: 10 walks, at most 60 evaluations"));
+    assert!(evaluations <= 400, "{evaluations} evaluations");
+    for i in p["profile"]["intervals"].as_array().unwrap() {
+        for k in 0..2 {
+            let n = i["walk_evaluations"][k].as_u64().unwrap();
+            assert!(n <= 40, "{}: {n} evaluations in one walk", i["name"]);
+        }
+    }
+    assert!(stderr(&o).contains("intervals: 10 walks, at most 400 evaluations"));
     // Fewer evaluations than walks: refused before the search starts.
     let o = squatjump(&["match", "sj_bw", "--budget", "40", "--interval-budget", "9"]);
     assert!(!o.status.success());
