@@ -229,6 +229,7 @@ fn profile_value(sc: &crate::scene::Scene, action: &Action, seed: u64) -> Result
         step_ms,
         budget,
         span_ms,
+        interval_budget,
     } = action
     else {
         return Err(Error::internal("a profile point of another action"));
@@ -248,6 +249,7 @@ fn profile_value(sc: &crate::scene::Scene, action: &Action, seed: u64) -> Result
         tolerance: *tolerance,
         step: *step_ms,
         inner_budget: *budget,
+        budget: *interval_budget,
         span: span_ms.map(|ms| ms * 1e-3),
         only: None,
         seed,
