@@ -624,7 +624,7 @@ fn extreme_rollout(i: u64) -> Result<(Outcome, String), String> {
     );
     let summary = analysis::summarize(&result);
     let shown = ron::to_string(&summary).unwrap();
-    let below = lowest_axis_point_m(&scene, &result.poses);
+    let below = common::lowest_axis_point_m(&scene, &result.poses);
     let problem = match result.outcome {
         Outcome::Jumped if shown.contains("NaN") || shown.contains("inf") => {
             format!("a jumped run reports a non-finite value: {shown}")
@@ -647,22 +647,6 @@ fn extreme_rollout(i: u64) -> Result<(Outcome, String), String> {
         _ => String::new(),
     };
     Ok((result.outcome, problem))
-}
-
-/// The lowest point of the segments' axes (ankle, knee, hip, vertex) over a record of poses,
-/// relative to the floor (the plate's top at the start), m.
-fn lowest_axis_point_m(scene: &squatjump::Scene, poses: &[squatjump::rollout::Pose]) -> f64 {
-    let s = &scene.subject;
-    let lengths = [s.shanks.length_m, s.thighs.length_m, s.upper_body.length_m];
-    let floor = poses.first().map_or(0.0, |p| f64::from(p.plate_top_y));
-    let mut lowest = f64::INFINITY;
-    for p in poses {
-        for (seg, l) in p.segments[1..].iter().zip(lengths) {
-            let (y, a) = (f64::from(seg[1]), f64::from(seg[2]));
-            lowest = lowest.min(y).min(y + l * a.sin());
-        }
-    }
-    lowest - floor
 }
 
 fn extreme_batch(n: u64) -> Tally {

@@ -151,22 +151,6 @@ fn the_shipped_scenes_lie_inside_the_ranges() {
     }
 }
 
-/// The lowest point of the segments' axes (ankle, knee, hip, vertex) over a record of poses,
-/// relative to the floor (the plate's top at the start), m.
-fn lowest_axis_point_m(scene: &squatjump::Scene, poses: &[squatjump::rollout::Pose]) -> f64 {
-    let s = &scene.subject;
-    let lengths = [s.shanks.length_m, s.thighs.length_m, s.upper_body.length_m];
-    let floor = poses.first().map_or(0.0, |p| f64::from(p.plate_top_y));
-    let mut lowest = f64::INFINITY;
-    for p in poses {
-        for (seg, l) in p.segments[1..].iter().zip(lengths) {
-            let (y, a) = (f64::from(seg[1]), f64::from(seg[2]));
-            lowest = lowest.min(y).min(y + l * a.sin());
-        }
-    }
-    lowest - floor
-}
-
 /// The published SJ+50kg timings rotate the body backwards after toe-off: it used to pass
 /// through the floor (head and barbell below the plate, `com_y` −0.70 m) and report a 0.61 m
 /// flight-time height. Now the segments and the barbell meet the floor: the take-off stays a
@@ -202,7 +186,7 @@ fn a_body_that_falls_after_take_off_lands_as_fell_and_never_passes_the_floor() {
             &model,
             squatjump::RolloutOptions::jump(squatjump::StopAt::End),
         );
-        let lowest = lowest_axis_point_m(&sc, &r.poses);
+        let lowest = common::lowest_axis_point_m(&sc, &r.poses);
         assert!(
             lowest > -0.005,
             "{contact}: a segment axis {lowest:.3} m below the floor"

@@ -91,10 +91,7 @@ pub(crate) fn compare(a: &CompareArgs) -> anyhow::Result<()> {
                 summary_json: serde_json::to_value(&runs)?,
                 history: None,
                 extra_charts: Vec::new(),
-                measured_heading: condition
-                    .measured_at
-                    .is_some()
-                    .then(|| condition.measured_label()),
+                measured_heading: condition.report_heading(),
             },
         )?;
     }

@@ -7,7 +7,7 @@ use squatjump::{output, Model, RolloutOptions};
 
 use super::args::{dash, one_on_stdout, SearchArgs};
 use super::exit::RunFailed;
-use super::out::{out, outln};
+use super::out::{outln, report_text};
 use super::progress::progress;
 use super::search::with_timings;
 
@@ -58,11 +58,7 @@ pub(crate) fn loads(a: &LoadsArgs) -> anyhow::Result<()> {
         }
     } else {
         let text = output::predict::loads_text(&sc, &report, options.search.threads);
-        if text_to_stderr {
-            eprint!("{text}");
-        } else {
-            out!("{text}")?;
-        }
+        report_text(&text, text_to_stderr)?;
     }
     if let Some(dir) = &search.report {
         loads_report(dir, &sc, &report)?;

@@ -8,7 +8,7 @@ use squatjump::{output, Model, Override, RolloutOptions};
 
 use super::args::{dash, one_on_stdout, SearchArgs};
 use super::exit::RunFailed;
-use super::out::{out, outln};
+use super::out::{outln, report_text};
 use super::progress::progress;
 use super::search::with_timings;
 
@@ -130,10 +130,11 @@ pub(crate) fn one_rep_max(a: &OneRepMaxArgs) -> anyhow::Result<()> {
     }
     if search.json {
         outln!("{json}")?;
-    } else if text_to_stderr {
-        eprint!("{}", output::predict::one_rep_max_text(&sc, &report));
     } else {
-        out!("{}", output::predict::one_rep_max_text(&sc, &report))?;
+        report_text(
+            &output::predict::one_rep_max_text(&sc, &report),
+            text_to_stderr,
+        )?;
     }
     if a.csv.is_some() && lift.is_none() {
         eprintln!("note: no load was lifted, so no CSV was written");

@@ -41,6 +41,17 @@ pub(crate) fn stdout(text: impl AsRef<[u8]>) -> anyhow::Result<()> {
 
 /// Writes a command's output file: `-` is standard output ([`stdout`]), any other path is
 /// written by [`output::write_atomic`].
+/// A command's human report: on standard output, or on standard error when standard output
+/// carries a file written to `-`.
+pub(crate) fn report_text(text: &str, to_stderr: bool) -> anyhow::Result<()> {
+    if to_stderr {
+        eprint!("{text}");
+        Ok(())
+    } else {
+        stdout(text)
+    }
+}
+
 pub(crate) fn write_output(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
     if output::is_stdout(path) {
         stdout(bytes)

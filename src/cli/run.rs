@@ -7,7 +7,7 @@ use squatjump::{analysis, output, Model, RolloutOptions};
 
 use super::args::{dash, one_on_stdout, OverrideArgs};
 use super::exit::{require_jump, Internal};
-use super::out::{out, outln};
+use super::out::{outln, report_text};
 
 #[derive(clap::Args)]
 /// `squatjump run`.
@@ -98,10 +98,7 @@ pub(crate) fn run(a: &RunArgs) -> anyhow::Result<()> {
                 summary_json: serde_json::to_value(&summary)?,
                 history: None,
                 extra_charts: Vec::new(),
-                measured_heading: condition
-                    .measured_at
-                    .is_some()
-                    .then(|| condition.measured_label()),
+                measured_heading: condition.report_heading(),
             },
         )?;
     }
@@ -109,11 +106,7 @@ pub(crate) fn run(a: &RunArgs) -> anyhow::Result<()> {
         outln!("{}", serde_json::to_string_pretty(&summary)?)?;
     } else {
         let text = output::human_summary_of(&sc, &condition, &summary, &analysis::extras(&result));
-        if text_to_stderr {
-            eprint!("{text}");
-        } else {
-            out!("{text}")?;
-        }
+        report_text(&text, text_to_stderr)?;
     }
     require_jump(&format!("the run of {}", sc.name), &summary)
 }

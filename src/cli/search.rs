@@ -12,7 +12,7 @@ use squatjump::{analysis, output, Model, RolloutOptions};
 
 use super::args::{MethodArg, SearchArgs};
 use super::exit::{require_jump, Internal};
-use super::out::{out, outln};
+use super::out::{outln, report_text};
 use super::progress::phase_progress;
 
 /// `squatjump match`.
@@ -244,11 +244,7 @@ pub(crate) fn run_search(
         outln!("{json}")?;
     } else {
         let text = search_text(sc, &goal, &report, &vars, &best, options.threads);
-        if text_to_stderr {
-            eprint!("{text}");
-        } else {
-            out!("{text}")?;
-        }
+        report_text(&text, text_to_stderr)?;
     }
     if !result.interrupted {
         require_jump(

@@ -350,6 +350,12 @@ impl Condition {
         }
     }
 
+    /// The report's heading of the measured values: `None` (the default, "measured") when
+    /// they belong to the run's load, else [`Condition::measured_label`].
+    pub fn report_heading(&self) -> Option<String> {
+        self.measured_at.is_some().then(|| self.measured_label())
+    }
+
     /// The heading of the measured values: "measured", or "measured (SJbw, 0 kg)" when they
     /// are from another load than the run's.
     pub fn measured_label(&self) -> String {
@@ -522,6 +528,15 @@ pub fn summary_rows(scene: &Scene, s: &RunSummary, x: &RunExtras) -> Vec<Summary
             "N",
         ));
     }
+    rows.extend(joint_peak_rows(scene, s, x));
+    rows
+}
+
+/// The per-joint peaks of the human summary: torque and power per joint, then angular
+/// velocity per joint beside the measured one.
+fn joint_peak_rows(scene: &Scene, s: &RunSummary, x: &RunExtras) -> Vec<SummaryRow> {
+    let t = &scene.targets;
+    let mut rows = Vec::with_capacity(9);
     for j in Joint::ALL {
         let n = j.name();
         rows.push((

@@ -105,3 +105,19 @@ pub fn stdout(o: &Output) -> String {
 pub fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
+
+/// The lowest point of the segments' axes (ankle, knee, hip, vertex) over a record of poses,
+/// relative to the floor (the plate's top at the start), m.
+pub fn lowest_axis_point_m(scene: &squatjump::Scene, poses: &[squatjump::rollout::Pose]) -> f64 {
+    let s = &scene.subject;
+    let lengths = [s.shanks.length_m, s.thighs.length_m, s.upper_body.length_m];
+    let floor = poses.first().map_or(0.0, |p| f64::from(p.plate_top_y));
+    let mut lowest = f64::INFINITY;
+    for p in poses {
+        for (seg, l) in p.segments[1..].iter().zip(lengths) {
+            let (y, a) = (f64::from(seg[1]), f64::from(seg[2]));
+            lowest = lowest.min(y).min(y + l * a.sin());
+        }
+    }
+    lowest - floor
+}
