@@ -190,26 +190,16 @@ fn point(
         },
     );
     let s = summarize(&run);
-    // A GRF below the threshold while the COM moves down is a collapse, not a take-off.
-    let upwards = s.com_vy_toe_off_m_s.is_some_and(|v| v > 0.0);
-    let jumped = s.outcome == Outcome::Jumped && upwards && res.best_score < FAILURE_SCORE;
-    let (outcome, note) = match s.outcome {
-        Outcome::Jumped if !upwards => (
-            Outcome::NoTakeoff,
-            Some(format!(
-                "the GRF fell below the threshold while the COM moved down at {:.3} m/s (the model sank under the load)",
-                s.com_vy_toe_off_m_s.unwrap_or(f64::NAN)
-            )),
-        ),
-        o => (o, None),
-    };
+    // A collapse (the plate unloading while the COM falls) is the rollout's `Fell`, so a
+    // `Jumped` best run left the plate moving upwards.
+    let jumped = s.outcome == Outcome::Jumped && res.best_score < FAILURE_SCORE;
     Ok(LoadPoint {
         load_kg,
         jump_height_m: if jumped { s.jump_height_m } else { None },
         timings: named(&vars, &res.best_x),
         limit_violations: s.limit_violations.clone(),
-        outcome,
-        note,
+        outcome: s.outcome,
+        note: None,
         in_fit: jumped && s.limit_violations.is_empty() && s.jump_height_m.is_some(),
         best_score: res.best_score,
         seed: o.seed,
