@@ -12,7 +12,7 @@ use super::{dynamic, Frame, Sets, StartPose, FOOT_GROUP, GROUND_GROUP};
 /// rapier neither detects nor solves those pairs).
 fn foot_groups(scene: &Scene) -> InteractionGroups {
     let filter = match scene.contact_model() {
-        ContactModel::HuntCrossley => Group::NONE,
+        ContactModel::HuntCrossley { .. } => Group::NONE,
         _ => GROUND_GROUP,
     };
     InteractionGroups::new(FOOT_GROUP, filter, InteractionTestMode::And)

@@ -231,6 +231,9 @@ pub struct Model {
     pub barbell_local: Option<Vector>,
     /// Number of steps of a full rollout (to `integration.end_s`).
     pub max_steps: usize,
+    /// rapier pipeline steps per time step: the Hunt–Crossley contact's force updates (its
+    /// forces evaluated before each), 1 otherwise. [`Model::params`] steps dt over this.
+    pub pipeline_steps: usize,
 }
 
 /// Where one copy of the model lives in a world: the handles of its parts, its joints'
@@ -273,9 +276,21 @@ pub const RIGID_ALLOWED_PENETRATION_M: f64 = 1e-4;
 /// rapier's integration parameters for a scene: with the `Rigid` and `CompliantPlate`
 /// contact settings the allowed penetration is at most [`RIGID_ALLOWED_PENETRATION_M`].
 pub fn integration_parameters(scene: &Scene) -> IntegrationParameters {
+    // The Hunt–Crossley contact runs its force updates as pipeline steps of their own, each
+    // with the setting's substeps (docs/model.md §3.7).
+    let (pipeline_dt, substeps) = match scene.contact_model() {
+        ContactModel::HuntCrossley {
+            force_updates,
+            solver_iterations,
+        } => (
+            scene.integration.dt_s / force_updates as f64,
+            solver_iterations,
+        ),
+        _ => (scene.integration.dt_s, scene.integration.solver_iterations),
+    };
     let mut p = IntegrationParameters {
-        dt: real(scene.integration.dt_s),
-        num_solver_iterations: scene.integration.solver_iterations,
+        dt: real(pipeline_dt),
+        num_solver_iterations: substeps,
         normalized_allowed_linear_error: real(scene.integration.allowed_penetration_m),
         // Contact recycling reuses a manifold while the colliders move less than a few
         // centimetres; a foot rolling about the ball of its polygon then bounces on stale
@@ -283,13 +298,15 @@ pub fn integration_parameters(scene: &Scene) -> IntegrationParameters {
         contact_recycling: false,
         ..IntegrationParameters::default()
     };
-    let substep = scene.integration.dt_s / scene.integration.solver_iterations as f64;
+    let substep = pipeline_dt / substeps as f64;
     match scene.contact_model() {
         ContactModel::RapierDefault => {}
         // The compliant plate carries the compliance in its spring; its contact is rigid.
         // The Hunt–Crossley contact is not rapier's: its setting here is for the body's
         // colliders on the floor, rigid as with `Rigid`.
-        ContactModel::Rigid | ContactModel::CompliantPlate { .. } | ContactModel::HuntCrossley => {
+        ContactModel::Rigid
+        | ContactModel::CompliantPlate { .. }
+        | ContactModel::HuntCrossley { .. } => {
             // As stiff as the substep allows stably: a quarter of the substep rate, strongly
             // damped, and at most 0.1 mm of uncorrected penetration.
             let f = (0.25 / substep).min(1000.0);
@@ -332,7 +349,7 @@ impl Model {
     /// the joints.
     pub fn try_build(scene: &Scene) -> Result<Model> {
         crate::scene::validate_scene(scene).map_err(|e| invalid(scene, e))?;
-        if scene.contact_model() != ContactModel::HuntCrossley {
+        if !scene.contact_model().is_hunt_crossley() {
             return Model::build_at(scene, None);
         }
         // On the Hunt–Crossley contact the start posture rests pre-penetrated, sunk and
@@ -393,7 +410,7 @@ impl Model {
             .chain(toe.iter().copied())
             .flat_map(|b| bodies_set[b].colliders().to_vec())
             .collect();
-        let contact_sites = (scene.contact_model() == ContactModel::HuntCrossley).then(|| {
+        let contact_sites = scene.contact_model().is_hunt_crossley().then(|| {
             contact::ContactSites::from_colliders(
                 &bodies_set,
                 &colliders,
@@ -456,6 +473,7 @@ impl Model {
             total_mass_kg: scene.total_mass_kg(),
             barbell_local: segs.barbell_local,
             max_steps,
+            pipeline_steps: scene.contact_model().pipeline_steps(),
         })
     }
 }

@@ -79,7 +79,17 @@ fn step_members(
     let Some(first) = members.iter().find(|m| m.events.outcome.is_none()) else {
         return false;
     };
-    world.step(pipeline, first.model);
+    let model = first.model;
+    world.step(pipeline, model);
+    for _ in 1..model.pipeline_steps {
+        for (m, a) in members.iter_mut().zip(applied.iter_mut()) {
+            let Some(a) = a else { continue };
+            std::mem::swap(world, &mut m.world);
+            m.next_force_update(a);
+            std::mem::swap(world, &mut m.world);
+        }
+        world.step(pipeline, model);
+    }
     for (m, a) in members.iter_mut().zip(applied.iter()) {
         let Some(a) = *a else { continue };
         std::mem::swap(world, &mut m.world);

@@ -238,11 +238,12 @@ impl<'m> Rollout<'m> {
         self.events = self.options.protocol.start(self);
     }
 
-    /// With the Hunt–Crossley contact, its forces of the current state (what the next step
-    /// applies, and the force the events see).
+    /// With the Hunt–Crossley contact, its forces of the current state (what the next
+    /// pipeline step applies, and at a step's end the force the events see).
     fn update_contact(&mut self) {
         if let Some(sites) = &self.place.contact_sites {
-            let dt = self.model.scene.integration.dt_s;
+            // Held over one pipeline step: the time step over the force updates.
+            let dt = float(self.model.params.dt);
             self.state.contact = sites.forces(&self.world, dt, &mut self.state.contact_memory);
         }
     }

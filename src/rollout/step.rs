@@ -17,9 +17,42 @@ pub(super) struct Applied {
     t0: f64,
     act: [f64; 3],
     torque: [f64; 3],
+    /// Whether a controller set the torques (held over the step's force updates).
+    controlled: bool,
     /// The Hunt–Crossley contact's horizontal and vertical force over the step (N) and its
-    /// centre of pressure x (m), with that contact.
-    contact: Option<(f64, f64, Option<f64>)>,
+    /// centre of pressure x (m), with that contact: while the step runs, the sums of the
+    /// forces and of the normal force's moment about x = 0 (N m) over its force updates.
+    contact: Option<ContactSum>,
+}
+
+/// The Hunt–Crossley forces applied over a step's force updates, summed.
+#[derive(Debug, Clone, Copy, Default)]
+struct ContactSum {
+    /// Force updates summed.
+    updates: usize,
+    /// Horizontal and vertical force, N.
+    force: [f64; 2],
+    /// Normal force and its moment about x = 0 on the plate (N, N m), for the centre of
+    /// pressure.
+    normal_n: f64,
+    moment_nm: f64,
+}
+
+impl ContactSum {
+    fn add(&mut self, f: &crate::model::contact::ContactForces) {
+        self.updates += 1;
+        self.force[0] += f.total.x;
+        self.force[1] += f.total.y;
+        self.normal_n += f.normal_n;
+        self.moment_nm += f.cop_x.map_or(0.0, |x| x * f.normal_n);
+    }
+
+    /// The mean over the updates: horizontal and vertical force (N), centre of pressure x (m).
+    fn mean(&self) -> (f64, f64, Option<f64>) {
+        let n = self.updates.max(1) as f64;
+        let cop = (self.normal_n > 0.0).then(|| self.moment_nm / self.normal_n);
+        (self.force[0] / n, self.force[1] / n, cop)
+    }
 }
 
 /// A body faster than this has diverged, m/s.
@@ -79,17 +112,51 @@ impl Rollout<'_> {
         if self.events.outcome.is_some() {
             return false;
         }
-        let applied = self.apply_torques(controller, &mut probe);
+        let mut applied = self.apply_torques(controller, &mut probe);
         probe(StepPhase::PhysicsStart);
         self.world.step(&mut self.scratch.pipeline, self.model);
+        for _ in 1..self.model.pipeline_steps {
+            self.next_force_update(&mut applied);
+            self.world.step(&mut self.scratch.pipeline, self.model);
+        }
         probe(StepPhase::PhysicsEnd);
         self.after_physics(applied, probe)
     }
 
-    /// The drive's activations and torques for a step starting now.
+    /// Between two pipeline steps of one time step (the Hunt–Crossley contact's force
+    /// updates): the contact forces and the drive's torques of the state now (a controller's
+    /// torques are held over the whole step), applied, and the forces summed into `applied`.
+    /// The record keeps the torques and activations of the step's start.
+    pub(super) fn next_force_update(&mut self, applied: &mut Applied) {
+        self.update_contact();
+        let torque = if applied.controlled {
+            applied.torque
+        } else {
+            let updates = applied.contact.map_or(1, |c| c.updates);
+            let dt = self.pipeline_dt();
+            self.state.kin = self.kinematics();
+            self.drive_for(applied.t0 + updates as f64 * dt, dt).1
+        };
+        self.set_joint_torques(torque);
+        self.apply_contact(applied);
+    }
+
+    /// The drive's activations and torques for the first pipeline step of a step starting
+    /// now (the whole step, but with the Hunt–Crossley contact's force updates).
     fn drive(&mut self) -> ([f64; 3], [f64; 3]) {
-        let model = self.model;
         let t0 = self.state.t;
+        self.drive_for(t0, self.pipeline_dt())
+    }
+
+    /// The time one pipeline step covers, s: the time step over the force updates.
+    fn pipeline_dt(&self) -> f64 {
+        self.model.scene.integration.dt_s / self.model.pipeline_steps as f64
+    }
+
+    /// The drive's activations and torques from the state's kinematics, for `dt` (s) from
+    /// time `t0` (s).
+    fn drive_for(&mut self, t0: f64, dt: f64) -> ([f64; 3], [f64; 3]) {
+        let model = self.model;
         match self.options.drive {
             Drive::Passive => ([0.0; 3], [0.0; 3]),
             Drive::Model if self.in_hold(t0) => {
@@ -99,7 +166,6 @@ impl Rollout<'_> {
                 ([0.0; 3], hold)
             }
             Drive::Model => {
-                let dt = model.scene.integration.dt_s;
                 let s = &mut self.state;
                 let (k, a) = (&s.kin, &mut s.actuators);
                 let (act, mut torque) = (model.generators).drive(a, t0, dt, &k.angle, &k.omega);
@@ -124,6 +190,7 @@ impl Rollout<'_> {
     ) -> Applied {
         let t0 = self.state.t;
         let (act, mut torque) = self.drive();
+        let controlled = controller.is_some();
         if let Some(c) = controller {
             let k = &self.state.kin;
             torque = c.torques(&ControlInput {
@@ -138,35 +205,51 @@ impl Rollout<'_> {
                 drive_torques: torque,
             });
         }
-        let h = &self.place.handles;
-        let [t_hip, t_knee, t_ankle] = torque;
         probe(StepPhase::ApplyTorques);
-        {
-            let b = &mut self.world.bodies;
-            b[h.upper_body].reset_torques(true);
-            b[h.upper_body].add_torque(real(t_hip), true);
-            b[h.thighs].reset_torques(true);
-            b[h.thighs].add_torque(real(-t_hip - t_knee), true);
-            b[h.shanks].reset_torques(true);
-            b[h.shanks].add_torque(real(t_knee + t_ankle), true);
-            b[h.foot].reset_torques(true);
-            b[h.foot].add_torque(real(-t_ankle), true);
-        }
-        let contact = self.place.contact_sites.as_ref().map(|sites| {
-            // The forces of the state at the step's start, held over the step's substeps.
-            let f = &self.state.contact;
-            for &link in &h.toe {
-                self.world.bodies[link].reset_torques(true);
-            }
-            sites.apply(&mut self.world, f);
-            (f.total.x, f.total.y, f.cop_x)
-        });
-        Applied {
+        self.set_joint_torques(torque);
+        let mut applied = Applied {
             t0,
             act,
             torque,
-            contact,
+            controlled,
+            contact: self
+                .place
+                .contact_sites
+                .as_ref()
+                .map(|_| ContactSum::default()),
+        };
+        self.apply_contact(&mut applied);
+        applied
+    }
+
+    /// The joint torques (N m: hip, knee, ankle) on the segments, replacing the torques they
+    /// held.
+    fn set_joint_torques(&mut self, [t_hip, t_knee, t_ankle]: [f64; 3]) {
+        let h = &self.place.handles;
+        let b = &mut self.world.bodies;
+        b[h.upper_body].reset_torques(true);
+        b[h.upper_body].add_torque(real(t_hip), true);
+        b[h.thighs].reset_torques(true);
+        b[h.thighs].add_torque(real(-t_hip - t_knee), true);
+        b[h.shanks].reset_torques(true);
+        b[h.shanks].add_torque(real(t_knee + t_ankle), true);
+        b[h.foot].reset_torques(true);
+        b[h.foot].add_torque(real(-t_ankle), true);
+    }
+
+    /// With the Hunt–Crossley contact, its forces of the current state on the bodies (held
+    /// over the next pipeline step's substeps; the toe links' torques reset first), summed
+    /// into `applied`.
+    fn apply_contact(&mut self, applied: &mut Applied) {
+        let (Some(sites), Some(sum)) = (self.place.contact_sites.as_ref(), &mut applied.contact)
+        else {
+            return;
+        };
+        for &link in &self.place.handles.toe {
+            self.world.bodies[link].reset_torques(true);
         }
+        sites.apply(&mut self.world, &self.state.contact);
+        sum.add(&self.state.contact);
     }
 
     /// The rest of a step, after rapier's pipeline step: the force plate, the kinematics, the
@@ -179,7 +262,7 @@ impl Rollout<'_> {
     ) -> bool {
         self.state.steps += 1;
         self.state.t = self.state.steps as f64 * self.model.scene.integration.dt_s;
-        let (grf_x, grf_y, cop_x) = self.ground_reaction(applied.contact);
+        let (grf_x, grf_y, cop_x) = self.ground_reaction(applied.contact.map(|c| c.mean()));
         // The contact force the events see: the Hunt–Crossley force of the state the step
         // ended in (a function of the state, the one the next step applies); the impulse
         // over the step otherwise.

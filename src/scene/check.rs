@@ -41,7 +41,7 @@ pub fn physical(s: &Scene) -> Result<(), Invalid> {
     }
     posture(s)?;
     time_step(s)?;
-    if s.contact_model() == ContactModel::HuntCrossley && super::rest::start_rest(s).is_none() {
+    if s.contact_model().is_hunt_crossley() && super::rest::start_rest(s).is_none() {
         let c = &s.subject.foot_contact;
         return Err((
             "subject.foot_contact.stiffness".into(),
@@ -173,6 +173,9 @@ pub struct Spring {
     pub what: String,
     /// Why a too-large omega dt breaks it.
     pub why: &'static str,
+    /// How many times per time step it is updated (the Hunt–Crossley contact's force
+    /// updates; 1 for the rest): each holds over dt over this.
+    pub updates_per_step: usize,
 }
 
 const IMPLICIT: &str = "rapier solves this spring implicitly, so it stays bounded, but once a \
@@ -200,6 +203,7 @@ pub fn springs(s: &Scene) -> Vec<Spring> {
             t.stiffness_nm_per_rad, i_joint
         ),
         why: IMPLICIT,
+        updates_per_step: 1,
     });
     // Compliant plate: the unloaded plate (in flight) on its spring.
     if let ContactModel::CompliantPlate {
@@ -217,9 +221,10 @@ pub fn springs(s: &Scene) -> Vec<Spring> {
                  {plate_mass_kg} kg plate: sqrt(k/m) = {w:.0} rad/s)"
             ),
             why: IMPLICIT,
+            updates_per_step: 1,
         });
     }
-    if s.contact_model() == ContactModel::HuntCrossley {
+    if s.contact_model().is_hunt_crossley() {
         out.extend(hunt_crossley_springs(s));
     }
     // Flight limit torques: the lightest body about a joint, the foot about the ankle.
@@ -237,6 +242,7 @@ pub fn springs(s: &Scene) -> Vec<Spring> {
                  the ankle: sqrt(k/I) = {w:.0} rad/s)"
             ),
             why: EXPLICIT,
+            updates_per_step: 1,
         });
     }
     out
@@ -248,6 +254,7 @@ pub fn springs(s: &Scene) -> Vec<Spring> {
 /// corner's stiction spring, each against its own body's mass at the site (1/m + r^2 / I).
 fn hunt_crossley_springs(s: &Scene) -> Vec<Spring> {
     let (sub, c) = (&s.subject, &s.subject.foot_contact);
+    let updates = s.contact_model().pipeline_steps();
     let weight = s.total_mass_kg() * s.gravity_m_s2;
     // Stiffness of k d^n at the deflection carrying `f`: n f / d.
     let stiffness = |k: f64, f: f64| c.exponent * f / (f / k).powf(1.0 / c.exponent);
@@ -275,6 +282,7 @@ fn hunt_crossley_springs(s: &Scene) -> Vec<Spring> {
                 1.0 / toe_inv_mass
             ),
             why: EXPLICIT,
+            updates_per_step: updates,
         },
         Spring {
             field: "subject.foot_contact.stiffness".into(),
@@ -287,6 +295,7 @@ fn hunt_crossley_springs(s: &Scene) -> Vec<Spring> {
                 1.0 / foot_inv_mass
             ),
             why: EXPLICIT,
+            updates_per_step: updates,
         },
         Spring {
             field: "subject.foot_contact.shear_stiffness_n_per_m".into(),
@@ -297,6 +306,7 @@ fn hunt_crossley_springs(s: &Scene) -> Vec<Spring> {
                 1.0 / foot_inv_mass
             ),
             why: EXPLICIT,
+            updates_per_step: updates,
         },
     ]
 }
@@ -305,15 +315,16 @@ fn time_step(s: &Scene) -> Result<(), Invalid> {
     let dt = s.integration.dt_s;
     for sp in springs(s) {
         let w = sp.omega_rad_s;
-        if w * dt > MAX_OMEGA_DT {
-            let dt_max = MAX_OMEGA_DT / w;
+        let held = dt / sp.updates_per_step as f64;
+        if w * held > MAX_OMEGA_DT {
+            let dt_max = MAX_OMEGA_DT / w * sp.updates_per_step as f64;
             return Err((
                 "integration.dt_s".into(),
                 format!(
                     "{dt} s is too large for {}: omega dt = {:.2} exceeds {MAX_OMEGA_DT} \
                      ({}); use dt <= {dt_max:.2e} s, or lower {}",
                     sp.what,
-                    w * dt,
+                    w * held,
                     sp.why,
                     sp.field
                 ),

@@ -90,7 +90,32 @@ pub enum ContactModel {
     /// Hunt–Crossley forces between the sole's contact sites and a fixed plate, with the
     /// subject's `foot_contact` parameters (docs/model.md §3.7): a force law squatjump applies,
     /// not a contact rapier solves. The toe slot still holds the tip horizontally.
-    HuntCrossley,
+    HuntCrossley {
+        /// How many times per time step the contact forces are evaluated: each is held over
+        /// one pipeline step of dt / `force_updates`.
+        force_updates: usize,
+        /// rapier's substeps in each of those pipeline steps (in place of the scene's
+        /// `integration.solver_iterations`).
+        solver_iterations: usize,
+    },
+}
+
+/// Most force updates of the Hunt–Crossley contact per time step.
+pub const MAX_FORCE_UPDATES: usize = 16;
+
+impl ContactModel {
+    /// Whether this is the Hunt–Crossley contact.
+    pub fn is_hunt_crossley(&self) -> bool {
+        matches!(self, ContactModel::HuntCrossley { .. })
+    }
+
+    /// Pipeline steps per time step: the Hunt–Crossley contact's force updates, 1 otherwise.
+    pub fn pipeline_steps(&self) -> usize {
+        match self {
+            ContactModel::HuntCrossley { force_updates, .. } => *force_updates,
+            _ => 1,
+        }
+    }
 }
 
 /// Which rapier joints join the segments and the toe links (the toe slot is always an

@@ -332,7 +332,24 @@ fn contact(s: &Scene) -> std::result::Result<(), Invalid> {
                     ));
                 }
             }
-            ContactModel::Rigid | ContactModel::RapierDefault | ContactModel::HuntCrossley => {}
+            ContactModel::HuntCrossley {
+                force_updates,
+                solver_iterations,
+            } => {
+                if !(1..=MAX_FORCE_UPDATES).contains(force_updates) {
+                    return Err((
+                        field("force_updates"),
+                        format!("must be 1 to {MAX_FORCE_UPDATES}, got {force_updates}"),
+                    ));
+                }
+                if !(1..=64).contains(solver_iterations) {
+                    return Err((
+                        field("solver_iterations"),
+                        format!("must be 1 to 64, got {solver_iterations}"),
+                    ));
+                }
+            }
+            ContactModel::Rigid | ContactModel::RapierDefault => {}
         }
     }
     if !s.contact_settings.contains_key(&s.contact) {

@@ -129,6 +129,70 @@ fn the_published_timings_jump_and_the_force_is_smooth() {
     );
 }
 
+/// The largest change of the jump height (mm) when dt is halved, over 16 activation timing
+/// sets drawn by seed 1 inside the scene's search bounds (`bench::draw_timings`), on the
+/// Hunt–Crossley contact with toe-off interpolated; and how many sets jump at both steps.
+fn largest_change_on_drawn_sets_mm(name: &str) -> (f64, usize) {
+    let options = squatjump::RolloutOptions {
+        protocol: squatjump::rollout::Protocol::SquatJump(squatjump::StopAt::ToeOff),
+        ..squatjump::RolloutOptions::default()
+    };
+    let h = |sc: &squatjump::Scene| {
+        summarize(&squatjump::simulate(&Model::build(sc), options)).jump_height_m
+    };
+    let base = hunt_crossley(name, &[]);
+    let (mut worst, mut jumps) = (0.0f64, 0);
+    for timing in squatjump::bench::draw_timings(&base, 16, 1) {
+        let mut a = base.clone();
+        a.activation.timing = timing;
+        let mut b = a.clone();
+        b.integration.dt_s = a.integration.dt_s / 2.0;
+        if let (Some(h1), Some(h2)) = (h(&a), h(&b)) {
+            worst = worst.max((h1 - h2).abs() * 1e3);
+            jumps += 1;
+        }
+    }
+    (worst, jumps)
+}
+
+/// The time-step criterion itself: halving dt moves h by less than 1 mm on 16 drawn timing
+/// sets. It holds on Model A, SJ+25kg and SJ+50kg (measured: 0.81, 0.69 and 0.60 mm; 11, 14
+/// and 5 of the sets jump). SJbw fails it on one set, in the next test.
+#[test]
+fn halving_dt_moves_h_by_less_than_1_mm_on_16_drawn_timing_sets() {
+    for (name, min_jumps) in [
+        ("sj_bw_model_a.ron", 10),
+        ("sj_25kg.ron", 13),
+        ("sj_50kg.ron", 4),
+    ] {
+        let (worst, jumps) = largest_change_on_drawn_sets_mm(name);
+        assert!(jumps >= min_jumps, "{name}: only {jumps} of 16 sets jump");
+        assert!(
+            worst < 1.0,
+            "{name}: halving dt moves h by up to {worst:.3} mm"
+        );
+    }
+}
+
+/// SJbw does not meet the criterion: one of its 16 drawn sets, a 7 mm hop that leaves the
+/// plate with the knee at 85 deg, moves by 1.42 mm: its GRF falls through 10 N at about 1 N
+/// per 0.2 ms, so that a newton more in the toe's tail at dt / 2 moves toe-off 4.7 ms later
+/// (docs/results.md, "The Hunt–Crossley contact"). The other 14 move by at most 0.89 mm.
+/// Run with `--ignored`.
+#[test]
+#[ignore = "fails: one SJbw set moves by 1.42 mm (docs/results.md)"]
+fn sjbw_halving_dt_moves_h_by_less_than_1_mm_on_16_drawn_timing_sets() {
+    let (worst, jumps) = largest_change_on_drawn_sets_mm("sj_bw.ron");
+    assert!(
+        jumps >= 14,
+        "SJbw: only {jumps} of 16 sets jump (measured 15)"
+    );
+    assert!(
+        worst < 1.0,
+        "SJbw: halving dt moves h by up to {worst:.3} mm"
+    );
+}
+
 /// Impossible foot-contact values are refused before anything runs, naming the field (exit 2):
 /// an exponent outside [1, 3], bounds out of order, a value outside its bounds, a time step
 /// the grip cannot carry, and a sole too soft for the start posture to rest on (SJbw with
