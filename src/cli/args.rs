@@ -161,6 +161,11 @@ pub(crate) struct SearchArgs {
     /// Seed of every random draw.
     #[arg(long, default_value_t = 1)]
     pub(crate) seed: u64,
+    /// Also search the foot contact, within the subject's `foot_contact` bounds: the
+    /// stiffness of the foot's corners and of the toe's sites (each by its log10) and the
+    /// dissipation (the hunt-crossley contact only).
+    #[arg(long)]
+    pub(crate) vary_foot_contact: bool,
     /// Most evaluations (objective calls) of the search. CMA-ES stops at the first generation
     /// boundary at or past it, so it may evaluate up to one generation (`--population`) more.
     /// The intervals after the search cost up to --interval-budget more (--no-intervals

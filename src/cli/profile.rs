@@ -43,7 +43,10 @@ pub(crate) fn profile(a: &ProfileCommandArgs) -> anyhow::Result<()> {
     if let Goal::Match(terms) = &goal {
         search::check_targets(&sc, terms)?;
     }
-    let vars = search::variables(&sc, &goal, saved.has_initial_activation());
+    let mut vars = search::variables(&sc, &goal, saved.has_initial_activation());
+    if saved.has_foot_contact() {
+        vars.extend(search::foot_contact_variables(&sc));
+    }
     let best_x = saved.values(&vars)?;
     let best_score = search::score(&sc, &vars, &goal, &best_x);
     if best_score >= search::FAILURE_SCORE {

@@ -6,7 +6,7 @@ use std::fmt::Write as _;
 
 use squatjump::predict;
 use squatjump::search::{
-    self, defaults, goal_name, Goal, Method, ScoreTerm, SearchOptions, SearchReport,
+    self, defaults, goal_name, Goal, Method, Part, ScoreTerm, SearchOptions, SearchReport,
 };
 use squatjump::{analysis, output, Model, RolloutOptions};
 
@@ -187,7 +187,17 @@ pub(crate) fn run_search(
         ],
         a.json,
     )?;
-    let vars = search::variables(sc, &goal, initial_activation);
+    let mut vars = search::variables(sc, &goal, initial_activation);
+    if a.vary_foot_contact {
+        if !sc.contact_model().is_hunt_crossley() {
+            anyhow::bail!(
+                "--vary-foot-contact: the scene's contact `{}` is not a Hunt–Crossley contact \
+                 (try --contact hunt-crossley)",
+                sc.contact
+            );
+        }
+        vars.extend(search::foot_contact_variables(sc));
+    }
     let mut options = a.options(defaults::cooling(&goal))?;
     if !a.no_intervals {
         // Refused before the search rather than after it.
@@ -349,9 +359,15 @@ fn search_text(
     let _ = writeln!(text, "  best score {:.4}", report.best_score);
     for v in vars {
         let x = report.best_variables[&v.name];
+        let (shown, unit) = v.part.shown(x);
         let _ = match v.part {
-            p if p.is_level() => writeln!(text, "  {:<16} {:>8.3}", v.name, x),
-            _ => writeln!(text, "  {:<16} {:>8.1} ms", v.name, x * 1e3),
+            Part::FootStiffnessLog10 | Part::ToeStiffnessLog10 => {
+                writeln!(text, "  {:<16} {:>8.3}: {shown:.4e}{unit}", v.name, x)
+            }
+            p if p.is_level() || p.is_foot_contact() => {
+                writeln!(text, "  {:<16} {:>8.3}{unit}", v.name, x)
+            }
+            _ => writeln!(text, "  {:<16} {shown:>8.1}{unit}", v.name),
         };
     }
     if let Some(p) = &report.profile {

@@ -168,15 +168,17 @@ pub fn intervals_text(
         p.tolerance, p.best_score
     );
     for i in &p.intervals {
-        let initial = vars
+        let part = vars
             .iter()
             .find(|v| v.name == i.name)
-            .is_some_and(|v| v.part.is_level());
-        let (scale, unit, prec) = if initial {
-            (1.0, "", 3)
-        } else {
-            (1e3, " ms", 1)
+            .map_or(crate::search::Part::Ramp, |v| v.part);
+        let unit = part.shown(0.0).1;
+        let prec = match part {
+            crate::search::Part::FootStiffnessLog10 | crate::search::Part::ToeStiffnessLog10 => 0,
+            p if p.is_level() || p.is_foot_contact() => 3,
+            _ => 1,
         };
+        let shown = |x: f64| part.shown(x).0;
         let end = |x: f64, open: bool, lo: bool| {
             let mark = if open {
                 if lo {
@@ -187,7 +189,7 @@ pub fn intervals_text(
             } else {
                 ""
             };
-            format!("{mark}{:.*}", prec, x * scale)
+            format!("{mark}{:.*}", prec, shown(x))
         };
         for (what, [lo, hi], [olo, ohi], spent) in [
             (
@@ -213,7 +215,7 @@ pub fn intervals_text(
                 "  {:<16} {:>7.*}{unit}: {}–{}{unit} ({what}{unresolved})\n",
                 i.name,
                 prec,
-                i.best * scale,
+                shown(i.best),
                 end(lo, olo, true),
                 end(hi, ohi, false),
             );

@@ -86,6 +86,11 @@ impl SavedResult {
         self.best_variables.keys().any(|k| k.ends_with("_initial"))
     }
 
+    /// Whether the result searched the foot contact ([`super::foot_contact_variables`]).
+    pub fn has_foot_contact(&self) -> bool {
+        self.best_variables.contains_key("foot_stiffness_log10")
+    }
+
     /// The values of `vars`, by name.
     pub fn values(&self, vars: &[Variable]) -> Result<Vec<f64>> {
         vars.iter()

@@ -252,10 +252,21 @@ impl Evaluator<'_> {
 
     /// One group of [`Evaluator::simulate`].
     fn score_group(&self, xs: &[&[f64]], hold: &Option<Hold>) -> Vec<f64> {
-        let models: Vec<Model> = xs
+        let built: Vec<Option<Model>> = xs
             .iter()
-            .map(|x| Model::build(&apply(self.scene, self.vars, x)))
+            .map(|x| Model::try_build(&apply(self.scene, self.vars, x)).ok())
             .collect();
+        // A point the scene's validation refuses (a foot contact too soft to rest on) fails;
+        // the others run as a group.
+        if built.iter().any(Option::is_none) {
+            return (xs.iter().zip(&built))
+                .map(|(x, m)| match m {
+                    Some(_) => super::score(self.scene, self.vars, self.goal, x),
+                    None => super::FAILURE_SCORE,
+                })
+                .collect();
+        }
+        let models: Vec<Model> = built.into_iter().flatten().collect();
         let options = to_toe_off();
         let results: Option<Vec<RolloutResult>> = match hold {
             Some(Hold::Many(b)) => b.run(&models.iter().collect::<Vec<_>>(), options).ok(),

@@ -22,8 +22,11 @@ pub fn score(scene: &Scene, vars: &[Variable], goal: &Goal, x: &[f64]) -> f64 {
         return lift::score(&apply(scene, vars, x), *standing);
     }
     let sc = apply(scene, vars, x);
-    let result = simulate(&Model::build(&sc), to_toe_off());
-    score_result(scene, goal, &result)
+    // A point the scene's validation refuses (a foot contact too soft to rest on) fails.
+    let Ok(model) = Model::try_build(&sc) else {
+        return FAILURE_SCORE;
+    };
+    score_result(scene, goal, &simulate(&model, to_toe_off()))
 }
 
 /// The options of a search's rollouts (all goals but the lift): to toe-off, generator

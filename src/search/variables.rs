@@ -1,5 +1,5 @@
-//! The searched variables: which part of which generator's activation each sets, its bounds
-//! and grid, and how a point of them is put into a scene.
+//! The searched variables: which part of which generator's activation (or of the foot
+//! contact) each sets, its bounds and grid, and how a point of them is put into a scene.
 
 use serde::Serialize;
 
@@ -33,6 +33,13 @@ pub enum Part {
     FallRamp,
     /// Delay d_down of the activation's fall after full activation, s.
     FallDelay,
+    /// The Hunt–Crossley stiffness of each foot polygon corner, as its base-10 logarithm
+    /// (log10 of N/m^n): a stiffness's bounds span two decades, searched evenly by decade.
+    FootStiffnessLog10,
+    /// The Hunt–Crossley stiffness of each toe link's site, as its base-10 logarithm.
+    ToeStiffnessLog10,
+    /// The Hunt–Crossley dissipation c, s/m.
+    FootDissipation,
 }
 
 impl Part {
@@ -40,14 +47,34 @@ impl Part {
     pub fn is_level(self) -> bool {
         matches!(self, Part::Initial | Part::FallLevel)
     }
+
+    /// Whether the variable is one of the foot contact's parameters (not a joint's).
+    pub fn is_foot_contact(self) -> bool {
+        matches!(
+            self,
+            Part::FootStiffnessLog10 | Part::ToeStiffnessLog10 | Part::FootDissipation
+        )
+    }
+
+    /// A value of the variable as outputs show it: (value, unit). Times in ms, a stiffness
+    /// as itself (10^x, N/m^1.5 at the default exponent), levels and dissipation as they are.
+    pub fn shown(self, x: f64) -> (f64, &'static str) {
+        match self {
+            Part::Initial | Part::FallLevel => (x, ""),
+            Part::FootStiffnessLog10 | Part::ToeStiffnessLog10 => (10f64.powf(x), " N/m^n"),
+            Part::FootDissipation => (x, " s/m"),
+            Part::Ramp | Part::Onset | Part::FallRamp | Part::FallDelay => (x * 1e3, " ms"),
+        }
+    }
 }
 
-/// One searched variable: a joint's ramp, onset or initial activation, and its bounds.
+/// One searched variable: a joint's ramp, onset, initial activation or fall, or a foot contact
+/// parameter, and its bounds.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Variable {
     /// Name in outputs, e.g. `knee_onset_s`.
     pub name: String,
-    /// The joint.
+    /// The joint of an activation part (`Hip` for a foot contact part, which has none).
     #[serde(skip)]
     pub joint: Joint,
     /// The part.
@@ -75,6 +102,9 @@ pub fn variables(scene: &Scene, goal: &Goal, initial_activation: bool) -> Vec<Va
             Part::FallLevel => "fall_level",
             Part::FallRamp => "fall_ramp_s",
             Part::FallDelay => "fall_delay_s",
+            Part::FootStiffnessLog10 | Part::ToeStiffnessLog10 | Part::FootDissipation => {
+                unreachable!("foot contact variables are made by foot_contact_variables")
+            }
         };
         Variable {
             name: format!("{}_{suffix}", joint.name()),
@@ -108,10 +138,56 @@ pub fn variables(scene: &Scene, goal: &Goal, initial_activation: bool) -> Vec<Va
     v
 }
 
+/// The foot contact's variables (docs/model.md §3.7), within the subject's `foot_contact`
+/// bounds: the stiffness of the foot's corners and of the toe's sites (each as its log10, on a
+/// 0.001 grid: 0.23 % steps) and the dissipation (0.001 s/m grid). For a scene on the
+/// Hunt–Crossley contact, which alone uses them.
+pub fn foot_contact_variables(scene: &Scene) -> Vec<Variable> {
+    let b = scene.subject.foot_contact.bounds;
+    let log = |(lo, hi): (f64, f64)| (lo.log10(), hi.log10());
+    [
+        (
+            "foot_stiffness_log10",
+            Part::FootStiffnessLog10,
+            log(b.stiffness),
+        ),
+        (
+            "toe_stiffness_log10",
+            Part::ToeStiffnessLog10,
+            log(b.toe_stiffness),
+        ),
+        (
+            "foot_dissipation_s_per_m",
+            Part::FootDissipation,
+            b.dissipation_s_per_m,
+        ),
+    ]
+    .into_iter()
+    .map(|(name, part, (lo, hi))| Variable {
+        name: name.into(),
+        joint: Joint::Hip,
+        part,
+        lo,
+        hi,
+        resolution: 1e-3,
+    })
+    .collect()
+}
+
 /// The scene with the variables set to `x`.
 pub fn apply(scene: &Scene, vars: &[Variable], x: &[f64]) -> Scene {
     let mut s = scene.clone();
     for (v, &value) in vars.iter().zip(x) {
+        let c = &mut s.subject.foot_contact;
+        match v.part {
+            Part::FootStiffnessLog10 => c.stiffness = 10f64.powf(value),
+            Part::ToeStiffnessLog10 => c.toe_stiffness = 10f64.powf(value),
+            Part::FootDissipation => c.dissipation_s_per_m = value,
+            _ => {}
+        }
+        if v.part.is_foot_contact() {
+            continue;
+        }
         let a = &mut s.activation;
         let t = match v.joint {
             Joint::Hip => &mut a.timing.hip,
@@ -131,8 +207,9 @@ pub fn apply(scene: &Scene, vars: &[Variable], x: &[f64]) -> Scene {
             (Part::FallRamp, Some(f)) => f.ramp_s = value,
             (Part::FallDelay, Some(f)) => f.delay_s = value,
             // A fall variable without a fall in the scene sets nothing ([`variables`] makes
-            // them only for a scene with one).
-            (_, None) => {}
+            // them only for a scene with one); the foot contact's are set above.
+            (_, None)
+            | (Part::FootStiffnessLog10 | Part::ToeStiffnessLog10 | Part::FootDissipation, _) => {}
         }
     }
     s.activation.timing.hip.onset_s = s.activation.timing.hip.onset_s.max(0.0);
@@ -145,7 +222,11 @@ pub fn current(scene: &Scene, vars: &[Variable]) -> Vec<f64> {
         .map(|v| {
             let t = scene.activation.timing.get(v.joint);
             let fall = scene.activation.fall.map(|f| *f.timing.get(v.joint));
+            let c = &scene.subject.foot_contact;
             match (v.part, fall) {
+                (Part::FootStiffnessLog10, _) => c.stiffness.log10(),
+                (Part::ToeStiffnessLog10, _) => c.toe_stiffness.log10(),
+                (Part::FootDissipation, _) => c.dissipation_s_per_m,
                 (Part::Ramp, _) => t.ramp_s,
                 (Part::Onset, _) => t.onset_s,
                 (Part::Initial, _) => t.initial,
