@@ -244,3 +244,40 @@ pub(super) fn snap(v: &Variable, x: f64) -> f64 {
     let steps = ((x.clamp(v.lo, v.hi) - v.lo) / v.resolution).round();
     (v.lo + steps * v.resolution).clamp(v.lo, v.hi)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The foot contact's variables span the subject's bounds (the stiffnesses by decade),
+    /// and a point put into a scene reads back the same.
+    #[test]
+    fn foot_contact_variables_round_trip_through_a_scene() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/sj_bw.ron");
+        let scene = crate::scene::load_scene(&path, &[]).unwrap();
+        let vars = foot_contact_variables(&scene);
+        let b = scene.subject.foot_contact.bounds;
+        assert_eq!(vars.len(), 3);
+        assert_eq!(
+            (vars[0].lo, vars[0].hi),
+            (b.stiffness.0.log10(), b.stiffness.1.log10())
+        );
+        assert_eq!(
+            (vars[1].lo, vars[1].hi),
+            (b.toe_stiffness.0.log10(), b.toe_stiffness.1.log10())
+        );
+        assert_eq!((vars[2].lo, vars[2].hi), b.dissipation_s_per_m);
+        let x = [5.5, 5.0, 1.25];
+        let s = apply(&scene, &vars, &x);
+        let c = s.subject.foot_contact;
+        assert!((c.stiffness - 10f64.powf(5.5)).abs() < 1e-6);
+        assert!((c.toe_stiffness - 1e5).abs() < 1e-6);
+        assert_eq!(c.dissipation_s_per_m, 1.25);
+        // The timings are untouched.
+        assert_eq!(s.activation, scene.activation);
+        let back = current(&s, &vars);
+        for (a, b) in back.iter().zip(x) {
+            assert!((a - b).abs() < 1e-12, "{a} vs {b}");
+        }
+    }
+}

@@ -232,3 +232,74 @@ fn impossible_foot_contacts_are_refused_by_name() {
         assert!(e.contains(needle), "{args:?}: {e}");
     }
 }
+
+/// `match --vary-foot-contact` searches the foot contact with the timings, inside the
+/// subject's bounds, and the best scene written out runs to the same score; on SJ+50kg,
+/// whose start cannot rest on the softest corners in the bounds (below about 4 x 10^5
+/// N/m^1.5), those points score as failures instead of stopping the search. Without the
+/// Hunt–Crossley contact the flag is refused, naming it (exit 2).
+#[test]
+fn matching_searches_the_foot_contact_within_its_bounds() {
+    let dir = scratch("hunt_crossley_vary_foot_contact");
+    for name in ["sj_bw.ron", "sj_50kg.ron"] {
+        let written = dir.join(name);
+        let path = scene_path(name);
+        let o = squatjump(&[
+            "match",
+            path.to_str().unwrap(),
+            "--contact",
+            "hunt-crossley",
+            "--vary-foot-contact",
+            "--budget",
+            "40",
+            "--threads",
+            "2",
+            "--no-intervals",
+            "--json",
+            "--write-scene",
+            written.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        let best = &v["best_variables"];
+        let b = hunt_crossley(name, &[]).subject.foot_contact.bounds;
+        for (key, (lo, hi)) in [
+            ("foot_stiffness_log10", b.stiffness),
+            ("toe_stiffness_log10", b.toe_stiffness),
+        ] {
+            let x = best[key].as_f64().unwrap();
+            assert!(x >= lo.log10() && x <= hi.log10(), "{name}: {key} {x}");
+        }
+        let c = best["foot_dissipation_s_per_m"].as_f64().unwrap();
+        let (lo, hi) = b.dissipation_s_per_m;
+        assert!((lo..=hi).contains(&c), "{name}: dissipation {c}");
+        // The written scene carries the contact found: run as it is, it scores the same.
+        let sc = squatjump::load_scene(&written, &[]).unwrap();
+        let k = sc.subject.foot_contact.stiffness;
+        let expected = 10f64.powf(best["foot_stiffness_log10"].as_f64().unwrap());
+        assert!((k / expected - 1.0).abs() < 1e-12, "{name}: written k {k}");
+        let terms = sc.match_score.clone();
+        let score = squatjump::search::score(&sc, &[], &squatjump::search::Goal::Match(terms), &[]);
+        let reported = v["best_score"].as_f64().unwrap();
+        assert!(
+            (score - reported).abs() < 1e-9,
+            "{name}: {score} vs {reported}"
+        );
+    }
+    // The softest corners in the bounds cannot carry SJ+50kg's start: a failure, not a panic.
+    let sc = hunt_crossley("sj_50kg.ron", &[]);
+    let vars = squatjump::search::foot_contact_variables(&sc);
+    let goal = squatjump::search::Goal::Match(sc.match_score.clone());
+    let soft = squatjump::search::score(&sc, &vars, &goal, &[vars[0].lo, 5.0, 1.0]);
+    assert_eq!(soft, squatjump::search::FAILURE_SCORE);
+    let path = scene_path("sj_bw.ron");
+    let o = squatjump(&[
+        "match",
+        path.to_str().unwrap(),
+        "--vary-foot-contact",
+        "--budget",
+        "8",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--vary-foot-contact"), "{}", stderr(&o));
+}
