@@ -17,12 +17,10 @@ pub const MAX_CONTACT_BODIES: usize = 21;
 pub const MAX_SITES: usize = 52;
 
 /// Share of a site's own body's effective mass that its damping is taken implicitly against
-/// (docs/model.md §3.7). The damping force b δ̇ / (1 + b dt / m) over a step of dt cannot
-/// overshoot as long as the true effective mass at the site is at least m; joints only add
-/// mass, but the ankle's torque–velocity slope, applied explicitly, acts on the foot as a
-/// further damper, and with the whole body's share (1) SJ+25kg's push-off rings at the ball
-/// step to step. Half is the largest share that keeps every shipped scene smooth; the
-/// damping it leaves out vanishes with dt.
+/// (docs/model.md §3.7). The damping force b δ̇ / (1 + b h / m) over a pipeline step of h
+/// cannot overshoot as long as the true effective mass at the site is at least m; joints only
+/// add mass, but the ankle's torque–velocity slope, applied explicitly, acts on the foot as a
+/// further damper. Half leaves a margin for it; the damping it leaves out vanishes with h.
 pub const IMPLICIT_MASS_SHARE: f64 = 0.5;
 
 /// One contact site: a point fixed in a body, with its stiffness.

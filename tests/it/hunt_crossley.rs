@@ -107,25 +107,41 @@ fn toe_off_is_interpolated_inside_its_step() {
 }
 
 /// The published timings jump on the Hunt–Crossley contact in every shipped scene, and the
-/// contact force is smooth: over the push-off of SJbw no step changes the GRF's slope by
-/// more than 5 N (the rigid contact's tail chatters by hundreds).
+/// contact force is smooth: from 0.08 s to 5 ms before toe-off no step changes the GRF's slope
+/// by more than 10 N (measured: 0.6 SJbw, 0.3 Model A, 0.5 SJ+25kg, 4.0 N SJ+50kg; with the
+/// generators' torques held over the whole step, SJ+50kg's ball rang by 800 N, and the rigid
+/// contact's tail chatters by hundreds). SJ+50kg also at the dissipation's upper bound,
+/// c = 3 s/m (measured 4.0 N). The last milliseconds are left out: there the sites leave the
+/// plate one by one, and each leaves a kink (10.9 N at c = 3).
 #[test]
 fn the_published_timings_jump_and_the_force_is_smooth() {
+    let slope_jump = |res: &squatjump::rollout::RolloutResult| {
+        let end = res.record[res.toe_off.unwrap()].t - 0.005;
+        let g: Vec<f64> = (res.record.iter())
+            .filter(|s| s.t > 0.08 && s.t <= end)
+            .map(|s| s.grf_y)
+            .collect();
+        g.windows(3)
+            .map(|w| (w[2] - 2.0 * w[1] + w[0]).abs())
+            .fold(0.0, f64::max)
+    };
     for name in SHIPPED {
         let res = run(&hunt_crossley(name, &[]));
         assert_eq!(res.outcome, Outcome::Jumped, "{name}");
+        let worst = slope_jump(&res);
+        assert!(
+            worst < 10.0,
+            "{name}: the GRF's slope jumps by {worst} N in a step"
+        );
     }
-    let res = run(&hunt_crossley("sj_bw.ron", &[]));
-    let to = res.toe_off.unwrap();
-    let start = res.record.iter().position(|s| s.t > 0.1).unwrap();
-    let g: Vec<f64> = res.record[start..=to].iter().map(|s| s.grf_y).collect();
-    let worst = g
-        .windows(3)
-        .map(|w| (w[2] - 2.0 * w[1] + w[0]).abs())
-        .fold(0.0, f64::max);
+    let res = run(&hunt_crossley(
+        "sj_50kg.ron",
+        &["subject.foot_contact.dissipation_s_per_m=3.0"],
+    ));
+    let worst = slope_jump(&res);
     assert!(
-        worst < 5.0,
-        "SJbw: the GRF's slope jumps by {worst} N in a step"
+        worst < 10.0,
+        "SJ+50kg, c = 3: the GRF's slope jumps by {worst} N in a step"
     );
 }
 
