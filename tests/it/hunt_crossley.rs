@@ -19,8 +19,8 @@ fn hunt_crossley(name: &str, more: &[&str]) -> squatjump::Scene {
 /// Built at its static rest, the model's sites carry exactly its weight at t = 0; held for
 /// 0.5 s, the plate reads the weight and the posture stays put. The rest is solved for a
 /// rigid sole, so the soft toe chain settles first, and the body rings on the contact while
-/// it does: |GRF - W| is at most 1.3 % of W after 50 ms, 0.2 % after 150 ms, 1.2e-4 after
-/// 0.3 s and 6.3e-6 after 0.45 s (measured, SJbw the largest).
+/// it does: |GRF - W| is at most 0.9 % of W after 50 ms, 0.12 % after 150 ms, 2.9e-5 after
+/// 0.3 s and 5.0e-6 after 0.45 s (measured, SJbw the largest but at 0.45 s).
 #[test]
 fn the_start_rests_on_the_contact_and_the_hold_carries_the_weight() {
     for name in SHIPPED {
@@ -61,16 +61,15 @@ fn the_start_rests_on_the_contact_and_the_hold_carries_the_weight() {
 
 /// Horizontally the plate reads the friction forces (exact) and the toe slot's impulse, of
 /// which rapier keeps only the last substep: the residual measures that approximation, as
-/// with the rigid contact. Measured, of max(|M v_x|, 1 N s): 1.04e-4 SJbw and Model A,
-/// 1.55e-4 SJ+25kg, 1.17e-3 SJ+50kg (whose M v_x is 0.08 N s). Each bound is 3 times its
-/// measured value.
+/// with the rigid contact. Measured, of max(|M v_x|, 1 N s): 6.0e-5 SJbw, 4.8e-5 Model A,
+/// 7.6e-5 SJ+25kg, 7.2e-4 SJ+50kg. Each bound is 3 times its measured value.
 #[test]
 fn horizontal_impulse_momentum_holds_within_the_slots_approximation() {
     for (name, measured) in [
-        ("sj_bw.ron", 1.04e-4),
-        ("sj_bw_model_a.ron", 1.04e-4),
-        ("sj_25kg.ron", 1.55e-4),
-        ("sj_50kg.ron", 1.17e-3),
+        ("sj_bw.ron", 6.0e-5),
+        ("sj_bw_model_a.ron", 4.8e-5),
+        ("sj_25kg.ron", 7.6e-5),
+        ("sj_50kg.ron", 7.2e-4),
     ] {
         let (impulse, momentum) = horizontal_impulse_and_momentum(&run(&hunt_crossley(name, &[])));
         let off = (impulse - momentum).abs() / momentum.abs().max(1.0);
