@@ -65,6 +65,9 @@ pub struct RunSummary {
     pub peak_torque_nm: Option<JointValues>,
     /// Peak joint power per joint over the push-off, W.
     pub peak_power_w: Option<JointValues>,
+    /// Peak joint angular velocity per joint over the push-off (extension and plantar
+    /// flexion positive), rad/s.
+    pub peak_omega_rad_s: Option<JointValues>,
     /// Anatomical limits broken during the push-off.
     pub limit_violations: Vec<String>,
     /// Total mass (body + barbell), kg.
@@ -85,8 +88,6 @@ pub struct RunExtras {
     pub flight_time_s: Option<f64>,
     /// Height from the flight time, g t^2 / 8, m.
     pub flight_height_m: Option<f64>,
-    /// Peak joint angular velocity over the push-off (hip, knee, ankle), rad/s.
-    pub peak_omega_rad_s: Option<JointValues>,
 }
 
 /// Index range of the push-off rows: from the first row at or after the hold to toe-off
@@ -174,6 +175,7 @@ pub fn summarize(r: &RolloutResult) -> RunSummary {
         grf_rmse_n: None,
         peak_torque_nm: have_push.then(|| peaks(&|s, i| s.torque[i].abs())),
         peak_power_w: have_push.then(|| peaks(&|s, i| s.power[i])),
+        peak_omega_rad_s: have_push.then(|| peaks(&|s, i| s.omega[i])),
         limit_violations: r.limit_violations.clone(),
         total_mass_kg: r.total_mass_kg,
         steps: r.steps,
@@ -205,15 +207,7 @@ pub fn extras(r: &RolloutResult) -> RunExtras {
         }
         _ => None,
     };
-    let valid = r.outcome != Outcome::Diverged && !push.is_empty();
-    let mut omega = [f64::NEG_INFINITY; 3];
-    for s in push {
-        for (m, w) in omega.iter_mut().zip(s.omega) {
-            *m = m.max(w);
-        }
-    }
     RunExtras {
-        peak_omega_rad_s: valid.then(|| omega.into()),
         peak_grf_time_s: (r.outcome != Outcome::Diverged).then_some(peak).flatten(),
         flight_time_s: flight,
         flight_height_m: flight.map(|t| r.gravity_m_s2 * t * t / 8.0),

@@ -5,7 +5,7 @@
 
 use serde::Serialize;
 
-use crate::analysis::{extras, summarize, JointValues, RunSummary};
+use crate::analysis::{summarize, JointValues, RunSummary};
 use crate::error::Result;
 use crate::model::Model;
 use crate::rollout::{simulate, Protocol, RolloutOptions, StopAt};
@@ -99,7 +99,7 @@ pub fn compare_models(
                     ..RolloutOptions::default()
                 },
             );
-            let peak = extras(&best).peak_omega_rad_s.map(|w| JointValues {
+            let peak = summarize(&best).peak_omega_rad_s.map(|w| JointValues {
                 hip: w.hip.to_degrees(),
                 knee: w.knee.to_degrees(),
                 ankle: w.ankle.to_degrees(),

@@ -530,13 +530,13 @@ pub fn summary_rows(scene: &Scene, s: &RunSummary, x: &RunExtras) -> Vec<Summary
             "N",
         ));
     }
-    rows.extend(joint_peak_rows(scene, s, x));
+    rows.extend(joint_peak_rows(scene, s));
     rows
 }
 
 /// The per-joint peaks of the human summary: torque and power per joint, then angular
 /// velocity per joint beside the measured one.
-fn joint_peak_rows(scene: &Scene, s: &RunSummary, x: &RunExtras) -> Vec<SummaryRow> {
+fn joint_peak_rows(scene: &Scene, s: &RunSummary) -> Vec<SummaryRow> {
     let t = &scene.targets;
     let mut rows = Vec::with_capacity(9);
     for j in Joint::ALL {
@@ -559,7 +559,7 @@ fn joint_peak_rows(scene: &Scene, s: &RunSummary, x: &RunExtras) -> Vec<SummaryR
     for j in Joint::ALL {
         rows.push((
             format!("peak {} angular velocity", j.name()),
-            x.peak_omega_rad_s.map(|v| deg(pick(&v, j))),
+            s.peak_omega_rad_s.map(|v| deg(pick(&v, j))),
             t.peak_omega_deg_s.map(|p| *p.get(j)),
             0,
             "deg/s",

@@ -36,6 +36,7 @@ fn run_json_has_exactly_the_documented_keys() {
         "grf_rmse_n",
         "peak_torque_nm",
         "peak_power_w",
+        "peak_omega_rad_s",
         "limit_violations",
         "total_mass_kg",
         "steps",
@@ -55,6 +56,37 @@ fn run_json_has_exactly_the_documented_keys() {
     for k in ["hip", "knee", "ankle"] {
         assert!(v["angles_toe_off_rad"][k].is_f64());
         assert!(v["peak_torque_nm"][k].as_f64().unwrap() > 0.0);
+    }
+    // The peak angular velocities are the record's largest over the push-off (after the
+    // hold, to the toe-off row).
+    let dir = scratch("run_json_peak_omega");
+    let csv = dir.join("r.csv");
+    let o = squatjump(&["run", bw.to_str().unwrap(), "--csv", csv.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (hold, toe_off) = (
+        v["hold_s"].as_f64().unwrap(),
+        v["toe_off_time_s"].as_f64().unwrap(),
+    );
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| {
+            l.split(',')
+                .map(|x| x.parse().unwrap_or(f64::NAN))
+                .collect()
+        })
+        .filter(|r: &Vec<f64>| r[0] > hold + 1e-12 && r[0] <= toe_off + 1e-12)
+        .collect();
+    for k in ["hip", "knee", "ankle"] {
+        let c = col(&format!("{k}_omega"));
+        let peak = rows.iter().map(|r| r[c]).fold(f64::MIN, f64::max);
+        let reported = v["peak_omega_rad_s"][k].as_f64().unwrap();
+        assert!(
+            (peak - reported).abs() < 1e-9 * peak.abs().max(1.0),
+            "{k}: {peak} vs {reported}"
+        );
     }
     let loaded = json(&["run", scene_path("sj_25kg.ron").to_str().unwrap(), "--json"]);
     assert!(loaded["barbell_vy_toe_off_m_s"].is_f64());
