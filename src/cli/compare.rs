@@ -60,7 +60,11 @@ pub(crate) fn compare(a: &CompareArgs) -> anyhow::Result<()> {
         .zip(&names)
         .map(|(result, name)| output::ContactRun {
             contact: name.clone(),
-            summary: analysis::summarize_against(result, measured.as_ref()),
+            summary: analysis::summarize_against(
+                result,
+                measured.as_ref(),
+                base.measurement.as_ref(),
+            ),
         })
         .collect();
     if let Some(dir) = &a.report {

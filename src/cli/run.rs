@@ -69,7 +69,7 @@ pub(crate) fn run(a: &RunArgs) -> anyhow::Result<()> {
     } else {
         squatjump::simulate(&model, RolloutOptions::landing())
     };
-    let summary = analysis::summarize_against(&result, measured.as_ref());
+    let summary = analysis::summarize_against(&result, measured.as_ref(), sc.measurement.as_ref());
     if let Some(path) = &a.csv {
         write_csv(path, &sc, &summary, &result)?;
     }

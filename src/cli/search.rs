@@ -222,7 +222,7 @@ pub(crate) fn run_search(
     let best_scene = search::apply(sc, &vars, &result.best_x);
     let best_model = Model::try_build(&best_scene).map_err(|e| Internal(e.to_string()))?;
     let best = squatjump::rollout::simulate_with_poses(&best_model, RolloutOptions::landing());
-    let best_run = analysis::summarize(&best);
+    let best_run = analysis::summarize_measured(&best, best_scene.measurement.as_ref());
     let profile = if a.no_intervals || result.interrupted {
         None
     } else {

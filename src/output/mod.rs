@@ -12,10 +12,10 @@ pub mod sto;
 use std::io::Write;
 use std::path::Path;
 
-use crate::analysis::{JointValues, RunExtras, RunSummary};
+use crate::analysis::{JointValues, Measured, RunExtras, RunSummary};
 use crate::error::{Error, Result};
 use crate::rollout::Sample;
-use crate::scene::{Joint, Scene};
+use crate::scene::{Joint, Measurement, Sampling, Scene};
 
 pub mod predict;
 
@@ -425,11 +425,32 @@ pub fn human_summary_of(
             opt(measured, prec)
         ));
     }
+    if let Some(m) = &scene.measurement {
+        out.push_str(&format!("  (lab): {}\n", measurement_note(m)));
+    }
     out.push_str(&format!(
         "  total mass {:.2} kg, {} steps\n",
         s.total_mass_kg, s.steps
     ));
     out
+}
+
+/// How the "(lab)" rows were measured, in a line: "sampled and filtered as the lab measured
+/// the athlete: kinematics at 120 Hz, low-passed at 6 Hz (zero lag, order 2 × 2); GRF at
+/// 960 Hz".
+pub fn measurement_note(m: &Measurement) -> String {
+    let channel = |c: &Sampling| match c.cutoff_hz {
+        Some(fc) => format!(
+            "at {} Hz, low-passed at {fc} Hz (zero lag, order {} × 2)",
+            c.rate_hz, c.order
+        ),
+        None => format!("at {} Hz, unfiltered", c.rate_hz),
+    };
+    format!(
+        "sampled and filtered as the lab measured the athlete: kinematics {}; GRF {}",
+        channel(&m.kinematics),
+        channel(&m.force)
+    )
 }
 
 /// A line of the human summary: label, simulated value, measured value, decimals, unit
@@ -531,6 +552,44 @@ pub fn summary_rows(scene: &Scene, s: &RunSummary, x: &RunExtras) -> Vec<Summary
         ));
     }
     rows.extend(joint_peak_rows(scene, s));
+    rows.extend(measured_rows(scene, s));
+    rows
+}
+
+/// With the scene's `measurement`, the values the scores compare, measured as the lab
+/// measured the athlete (docs/model.md §10.2), beside the raw ones above.
+fn measured_rows(scene: &Scene, s: &RunSummary) -> Vec<SummaryRow> {
+    let Measured::On(m) = s.measured_as else {
+        return Vec::new();
+    };
+    let t = &scene.targets;
+    let targets = [t.hip_angle_deg, t.knee_angle_deg, t.ankle_angle_deg];
+    let mut rows = Vec::with_capacity(7);
+    for (j, target) in Joint::ALL.into_iter().zip(targets) {
+        rows.push((
+            format!("{} angle at toe-off (lab)", j.name()),
+            m.map(|m| deg(pick(&m.angles_toe_off_rad, j))),
+            target,
+            1,
+            "deg",
+        ));
+    }
+    rows.push((
+        "peak vertical GRF (lab)".into(),
+        m.map(|m| m.peak_grf_n),
+        t.peak_grf_n,
+        0,
+        "N",
+    ));
+    for j in Joint::ALL {
+        rows.push((
+            format!("peak {} angular velocity (lab)", j.name()),
+            m.map(|m| deg(pick(&m.peak_omega_rad_s, j))),
+            t.peak_omega_deg_s.map(|p| *p.get(j)),
+            0,
+            "deg/s",
+        ));
+    }
     rows
 }
 

@@ -264,7 +264,11 @@ fn summary_table(report: &Report) -> String {
         .runs
         .iter()
         .map(|r| {
-            let s = analysis::summarize_against(r.result, report.measured_grf);
+            let s = analysis::summarize_against(
+                r.result,
+                report.measured_grf,
+                r.scene.measurement.as_ref(),
+            );
             summary_rows(r.scene, &s, &analysis::extras(r.result))
         })
         .collect();

@@ -13,7 +13,7 @@ use super::Rollout;
 
 /// One row of the record: the state at the end of a step, and the torques, activations and
 /// ground reaction that acted during it. SI units, rad.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Sample {
     /// Time at the end of the step, s.
     pub t: f64,

@@ -333,6 +333,11 @@ pub struct SceneOf<S> {
     /// at the joints directly.
     #[serde(default)]
     pub tendons: Option<Joints<Tendon>>,
+    /// How the lab measured the athlete: with it, scores and reports compare the simulated
+    /// values sampled and filtered so with the targets (docs/model.md §10.2); `None` (the
+    /// default): the raw simulated values.
+    #[serde(default)]
+    pub measurement: Option<Measurement>,
 }
 
 /// A scene as written on disk.
@@ -360,4 +365,49 @@ impl Scene {
             + s.toe.links as f64 * s.toe.link_mass_kg
             + self.barbell.map_or(0.0, |b| b.mass_kg)
     }
+}
+
+/// How the lab measured the athlete (docs/model.md §10.2): the simulated kinematics and GRF
+/// are sampled and filtered this way before any comparison with the targets. Every field has
+/// the athlete's lab's value as its default, so `measurement: Some(())` is that lab.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Measurement {
+    /// Motion capture: joint angles and angular velocities.
+    pub kinematics: Sampling,
+    /// Force plate: the vertical GRF.
+    pub force: Sampling,
+}
+
+impl Default for Measurement {
+    /// The athlete's lab: motion capture at 120 Hz, low-passed at 6 Hz by a zero-lag
+    /// Butterworth filter of 4th order (a 2nd-order filter run forwards and backwards); the
+    /// force plate at 960 Hz, unfiltered (the methods' 3 Hz for it is ambiguous).
+    fn default() -> Measurement {
+        Measurement {
+            kinematics: Sampling {
+                rate_hz: 120.0,
+                cutoff_hz: Some(6.0),
+                order: 2,
+            },
+            force: Sampling {
+                rate_hz: 960.0,
+                cutoff_hz: None,
+                order: 2,
+            },
+        }
+    }
+}
+
+/// A sampled, optionally low-passed channel.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Sampling {
+    /// Sample rate, Hz (at most the simulation's 1 / dt).
+    pub rate_hz: f64,
+    /// Cut-off of the Butterworth low-pass filter run forwards and backwards (zero lag), Hz;
+    /// `None`: sampled only.
+    pub cutoff_hz: Option<f64>,
+    /// Order of the filter in one direction (the zero-lag result is of twice the order).
+    pub order: usize,
 }

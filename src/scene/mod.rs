@@ -122,6 +122,7 @@ fn parse_scene_with(
             .map(|rel| scene_dir(path).join(rel).to_string_lossy().into_owned()),
         targets: file.targets,
         tendons: file.tendons,
+        measurement: file.measurement,
     };
     // Validate what the file says before overrides, so that errors name the file.
     validate_scene(&scene).map_err(|(field, message)| Error::Invalid {
@@ -288,6 +289,7 @@ pub fn to_ron(scene: &Scene) -> Result<String> {
         measured_grf: scene.measured_grf.clone(),
         targets: scene.targets,
         tendons: scene.tendons,
+        measurement: scene.measurement,
     };
     ron::ser::to_string_pretty(&file, ron::ser::PrettyConfig::default())
         .map_err(|e| Error::internal(format!("scene as RON: {e}")))

@@ -136,6 +136,11 @@ pub(super) fn ron_value_to_json(text: &str) -> std::result::Result<serde_json::V
                 .into(),
         );
     }
+    // An empty struct, all fields at their defaults (`measurement=Some(())`): RON reads `()`
+    // as the unit, which JSON would make `null` (and an option `None`).
+    if matches!(text, "()" | "Some(())") {
+        return Ok(serde_json::Value::Object(serde_json::Map::new()));
+    }
     if is_ident(text) && text != "None" {
         return Ok(serde_json::Value::String(text.to_string()));
     }

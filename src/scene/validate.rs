@@ -131,7 +131,34 @@ pub fn validate_scene(s: &Scene) -> std::result::Result<(), Invalid> {
     if let Some(f) = &s.activation.fall {
         validate_fall(f)?;
     }
+    if let Some(m) = &s.measurement {
+        validate_measurement(m, s.integration.dt_s)?;
+    }
     check::physical(s)
+}
+
+/// The lab's sampling: a rate from 1 Hz to the simulation's 1 / dt, a cut-off below the
+/// Nyquist frequency, a filter order from 1 to 8.
+fn validate_measurement(m: &Measurement, dt_s: f64) -> std::result::Result<(), Invalid> {
+    for (name, c) in [("kinematics", &m.kinematics), ("force", &m.force)] {
+        let field = |f: &str| format!("measurement.{name}.{f}");
+        in_range(&field("rate_hz"), c.rate_hz, 1.0, 1.0 / dt_s)?;
+        if let Some(fc) = c.cutoff_hz {
+            if !(fc.is_finite() && fc > 0.0 && fc < c.rate_hz / 2.0) {
+                return Err((
+                    field("cutoff_hz"),
+                    format!(
+                        "{fc} Hz: must lie above 0 and below half the sample rate ({} Hz)",
+                        c.rate_hz / 2.0
+                    ),
+                ));
+            }
+        }
+        if !(1..=8).contains(&c.order) {
+            return Err((field("order"), format!("must be 1 to 8, got {}", c.order)));
+        }
+    }
+    Ok(())
 }
 
 /// The foot contact's parameters: positive stiffnesses, an exponent in [1, 3], a

@@ -267,7 +267,7 @@ impl Evaluator<'_> {
                 .collect();
         }
         let models: Vec<Model> = built.into_iter().flatten().collect();
-        let options = to_toe_off();
+        let options = to_toe_off(self.scene);
         let results: Option<Vec<RolloutResult>> = match hold {
             Some(Hold::Many(b)) => b.run(&models.iter().collect::<Vec<_>>(), options).ok(),
             Some(Hold::One(h)) => models

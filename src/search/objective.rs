@@ -2,8 +2,8 @@
 
 use std::path::PathBuf;
 
-use crate::analysis::summarize;
 use crate::analysis::RunSummary;
+use crate::analysis::{summarize_measured, Measured};
 use crate::error::{Error, Result};
 use crate::model::Model;
 use crate::rollout::{simulate, Outcome, Protocol, RolloutOptions, RolloutResult, StopAt};
@@ -26,14 +26,20 @@ pub fn score(scene: &Scene, vars: &[Variable], goal: &Goal, x: &[f64]) -> f64 {
     let Ok(model) = Model::try_build(&sc) else {
         return FAILURE_SCORE;
     };
-    score_result(scene, goal, &simulate(&model, to_toe_off()))
+    score_result(scene, goal, &simulate(&model, to_toe_off(scene)))
 }
 
 /// The options of a search's rollouts (all goals but the lift): to toe-off, generator
-/// torques.
-pub(super) fn to_toe_off() -> RolloutOptions {
+/// torques; with the scene's `measurement`, on into the flight as far as its filter needs
+/// (`StopAt::Measured`).
+pub(super) fn to_toe_off(scene: &Scene) -> RolloutOptions {
+    let stop = if scene.measurement.is_some() {
+        StopAt::Measured
+    } else {
+        StopAt::ToeOff
+    };
     RolloutOptions {
-        protocol: Protocol::SquatJump(StopAt::ToeOff),
+        protocol: Protocol::SquatJump(stop),
         ..RolloutOptions::default()
     }
 }
@@ -44,7 +50,7 @@ pub(super) fn score_result(scene: &Scene, goal: &Goal, result: &RolloutResult) -
     if result.outcome != Outcome::Jumped {
         return FAILURE_SCORE;
     }
-    let s = summarize(result);
+    let s = summarize_measured(result, scene.measurement.as_ref());
     let value = match goal {
         Goal::Optimize => {
             let h = s.jump_height_m.unwrap_or(0.0);
@@ -75,7 +81,13 @@ pub fn term_values(
 ) -> (Option<f64>, Option<f64>, f64) {
     let t = &scene.targets;
     let m = &scene.match_scales;
-    let a = s.angles_toe_off_rad;
+    // Measured as the lab measured the athlete, where the scene says how (docs/model.md
+    // §10.2): the toe-off angles and the peak GRF; the velocities at toe-off stay the
+    // simulation's.
+    let (a, peak_grf) = match s.measured_as {
+        Measured::Off => (s.angles_toe_off_rad, s.peak_grf_n),
+        Measured::On(m) => (m.map(|m| m.angles_toe_off_rad), m.map(|m| m.peak_grf_n)),
+    };
     match term {
         ScoreTerm::HipAngle => (a.map(|a| a.hip.to_degrees()), t.hip_angle_deg, 1.0),
         ScoreTerm::KneeAngle => (a.map(|a| a.knee.to_degrees()), t.knee_angle_deg, 1.0),
@@ -83,7 +95,7 @@ pub fn term_values(
         ScoreTerm::HipVy => (s.hip_vy_toe_off_m_s, t.hip_vy_m_s, 50.0),
         ScoreTerm::ComVy => (s.com_vy_toe_off_m_s, t.com_vy_m_s, 50.0),
         ScoreTerm::BarbellVy => (s.barbell_vy_toe_off_m_s, t.barbell_vy_m_s, 50.0),
-        ScoreTerm::PeakGrf => (s.peak_grf_n, t.peak_grf_n, 10.0 / m.peak_grf_n),
+        ScoreTerm::PeakGrf => (peak_grf, t.peak_grf_n, 10.0 / m.peak_grf_n),
         ScoreTerm::PeakGrfTime => (
             s.time_of_peak_grf_before_toe_off_s,
             t.peak_grf_before_toe_off_s,
@@ -149,4 +161,45 @@ pub fn check_targets(scene: &Scene, terms: &[ScoreTerm]) -> Result<()> {
         });
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::analysis::{JointValues, MeasuredAs};
+    use crate::scene::load_scene;
+
+    /// With the scene's `measurement`, the angle and peak GRF terms compare the measured
+    /// values; the velocity terms stay the simulation's; without it, all are raw.
+    #[test]
+    fn the_terms_compare_the_measured_values_where_the_scene_says_how() {
+        let scene = load_scene(std::path::Path::new("scenes/sj_bw.ron"), &[]).unwrap();
+        let jump = crate::rollout::simulate(&Model::build(&scene), to_toe_off(&scene));
+        let raw = RunSummary {
+            angles_toe_off_rad: Some(JointValues::from([3.0, 3.0, 0.5])),
+            peak_grf_n: Some(1500.0),
+            com_vy_toe_off_m_s: Some(2.0),
+            ..crate::analysis::summarize(&jump)
+        };
+        let lab = RunSummary {
+            measured_as: Measured::On(Some(MeasuredAs {
+                angles_toe_off_rad: JointValues::from([2.9, 2.8, 0.6]),
+                peak_omega_rad_s: JointValues::from([10.0, 11.0, 12.0]),
+                peak_grf_n: 1400.0,
+            })),
+            ..raw.clone()
+        };
+        let value = |s: &RunSummary, term| term_values(&scene, term, s).0.unwrap();
+        assert_eq!(value(&raw, ScoreTerm::KneeAngle), 3.0f64.to_degrees());
+        assert_eq!(value(&lab, ScoreTerm::KneeAngle), 2.8f64.to_degrees());
+        assert_eq!(value(&raw, ScoreTerm::PeakGrf), 1500.0);
+        assert_eq!(value(&lab, ScoreTerm::PeakGrf), 1400.0);
+        assert_eq!(value(&lab, ScoreTerm::ComVy), 2.0);
+        // Measured, but nothing to measure (no toe-off): no value, so the term fails.
+        let none = RunSummary {
+            measured_as: Measured::On(None),
+            ..raw.clone()
+        };
+        assert!(term_values(&scene, ScoreTerm::HipAngle, &none).0.is_none());
+    }
 }

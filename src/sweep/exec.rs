@@ -125,7 +125,7 @@ fn run_search(
     };
     let best_scene = search::apply(sc, &vars, &result.best_x);
     let best = simulate(&Model::try_build(&best_scene)?, RolloutOptions::landing());
-    let best_run = analysis::summarize(&best);
+    let best_run = analysis::summarize_measured(&best, best_scene.measurement.as_ref());
     SearchReport::new(sc, &goal, &vars, &options, &result, best_run, None).point_value()
 }
 
@@ -210,7 +210,7 @@ fn run_value(sc: &crate::scene::Scene, until: Until) -> Result<Value> {
     };
     let measured = crate::scene::load_measured_grf(sc)?;
     let result = simulate(&Model::try_build(sc)?, RolloutOptions::jump(stop));
-    let summary = analysis::summarize_against(&result, measured.as_ref());
+    let summary = analysis::summarize_against(&result, measured.as_ref(), sc.measurement.as_ref());
     let extras = analysis::extras(&result);
     let mut v = to_value(&summary)?;
     if let Value::Object(m) = &mut v {

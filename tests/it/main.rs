@@ -18,6 +18,7 @@ mod fuzz;
 mod golden;
 mod honest;
 mod hunt_crossley;
+mod measurement;
 mod outcomes;
 mod physics;
 mod predict;

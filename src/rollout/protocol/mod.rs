@@ -14,7 +14,7 @@ mod lift;
 mod squat_jump;
 
 pub use lift::Standing;
-pub use squat_jump::StopAt;
+pub use squat_jump::{StopAt, MEASURED_FLIGHT_S};
 
 use crate::scene::Scene;
 

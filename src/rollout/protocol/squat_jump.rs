@@ -18,7 +18,16 @@ pub enum StopAt {
     Landing,
     /// At the scene's end time, whatever happens.
     End,
+    /// [`MEASURED_FLIGHT_S`] after toe-off (or at landing, if sooner): the flight a filter
+    /// that measures the push-off as the lab did needs past toe-off (docs/model.md §10.2).
+    Measured,
 }
+
+/// Flight recorded after toe-off with [`StopAt::Measured`], s: enough for the lab's 6 Hz
+/// zero-lag low-pass to see the joints slow down after toe-off. On matched SJbw timings, 0.1 s
+/// gives the toe-off angles within 0.3 deg and the peak joint speeds within 1 % of what 0.3 s
+/// gives (`examples/diag_measured.rs`); the flight's toe iterations make it cost, so no more.
+pub const MEASURED_FLIGHT_S: f64 = 0.1;
 
 /// Simulated time a squat jump stopped at `stop` is expected to need, s: the hold plus
 /// [`RECORD_PUSH_OFF_S`] to toe-off, plus [`RECORD_FLIGHT_S`] more to landing, the end time
@@ -28,6 +37,7 @@ pub(super) fn record_span_s(stop: StopAt, hold_s: f64, scene: &Scene) -> f64 {
         StopAt::ToeOff => hold_s + RECORD_PUSH_OFF_S,
         StopAt::Landing => hold_s + RECORD_PUSH_OFF_S + RECORD_FLIGHT_S,
         StopAt::End => scene.integration.end_s,
+        StopAt::Measured => hold_s + RECORD_PUSH_OFF_S + MEASURED_FLIGHT_S,
     }
 }
 
@@ -122,10 +132,15 @@ fn take_off(r: &Rollout<'_>, c: usize) -> Option<Sample> {
 /// Landing: after 20 ms of flight, the COM falling and the GRF back over the threshold (on
 /// the feet), or any other part of the body pressing on the floor or the plate first (a fall).
 fn landing(r: &mut Rollout<'_>, to: usize, stop: StopAt, at: StepEnd) -> Option<Outcome> {
+    let flying = r.state.t - r.record.samples[to].t;
+    if stop == StopAt::Measured
+        && (r.events.landing.is_some() || flying >= MEASURED_FLIGHT_S - 1e-12)
+    {
+        return Some(Outcome::Jumped);
+    }
     if r.events.landing.is_some() {
         return None;
     }
-    let flying = r.state.t - r.record.samples[to].t;
     let falling = r.state.kin.com_v[1] < 0.0;
     let body = r.body_on_ground();
     let feet = flying > 0.02 && falling && at.grf_y > r.model.scene.toe_off_threshold_n;

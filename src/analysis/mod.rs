@@ -4,7 +4,10 @@
 use serde::Serialize;
 
 use crate::rollout::{Outcome, RolloutResult};
-use crate::scene::GrfCurve;
+use crate::scene::{GrfCurve, Measurement};
+
+mod measured;
+pub use measured::{measured_as, measured_over, MeasuredAs};
 
 /// Hip, knee and ankle values in JSON.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -77,6 +80,28 @@ pub struct RunSummary {
     /// Where a diverged run blew up (time, body, quantity, value); absent otherwise.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub diverged_at: Option<crate::rollout::Divergence>,
+    /// The run measured as the scene's `measurement` says (docs/model.md §10.2); absent
+    /// without one (and `null` when the run has no toe-off to measure up to).
+    #[serde(skip_serializing_if = "Measured::is_off")]
+    pub measured_as: Measured,
+}
+
+/// A run measured as the lab measured the athlete, if the scene says how.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+#[serde(untagged)]
+pub enum Measured {
+    /// The scene has no `measurement`.
+    #[default]
+    Off,
+    /// The values measured so (`None`: no toe-off, or too few samples for the filter).
+    On(Option<MeasuredAs>),
+}
+
+impl Measured {
+    /// Whether the scene has no `measurement`.
+    pub fn is_off(&self) -> bool {
+        matches!(self, Measured::Off)
+    }
 }
 
 /// Figures of a run that are not in the JSON summary but in the human one.
@@ -102,10 +127,25 @@ pub fn push_off_rows(r: &RolloutResult) -> std::ops::Range<usize> {
     start..end.max(start)
 }
 
-/// The JSON summary of a run, with the GRF error against a measured curve if one is given.
-pub fn summarize_against(r: &RolloutResult, measured: Option<&GrfCurve>) -> RunSummary {
-    let mut s = summarize(r);
+/// The JSON summary of a run, with the GRF error against a measured curve if one is given,
+/// and measured as the lab measured the athlete if `measurement` is given.
+pub fn summarize_against(
+    r: &RolloutResult,
+    measured: Option<&GrfCurve>,
+    measurement: Option<&Measurement>,
+) -> RunSummary {
+    let mut s = summarize_measured(r, measurement);
     s.grf_rmse_n = measured.and_then(|m| grf_rmse(r, m));
+    s
+}
+
+/// The JSON summary of a run, measured as the lab measured the athlete if `measurement` is
+/// given.
+pub fn summarize_measured(r: &RolloutResult, measurement: Option<&Measurement>) -> RunSummary {
+    let mut s = summarize(r);
+    if let Some(m) = measurement {
+        s.measured_as = Measured::On(measured_as(r, m));
+    }
     s
 }
 
@@ -180,6 +220,7 @@ pub fn summarize(r: &RolloutResult) -> RunSummary {
         total_mass_kg: r.total_mass_kg,
         steps: r.steps,
         diverged_at: r.divergence,
+        measured_as: Measured::Off,
     }
 }
 
