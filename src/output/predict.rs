@@ -2,6 +2,7 @@
 
 use std::fmt::Write;
 
+use crate::predict::ceiling::{LiftCeiling, StaticCeiling};
 use crate::predict::loads::LoadsReport;
 use crate::predict::one_rep_max::{Attempt, OneRepMaxReport};
 use crate::scene::Scene;
@@ -191,8 +192,55 @@ pub fn one_rep_max_text(scene: &Scene, r: &OneRepMaxReport) -> String {
             a.ankle.to_degrees()
         );
     }
+    ceiling_lines(&mut o, &r.static_ceiling);
     for m in &r.messages {
         let _ = writeln!(o, "  note: {m}");
     }
     o
+}
+
+/// A posture's ceiling in words: the load and its limiting joint, or no ceiling.
+fn ceiling_words(c: &StaticCeiling) -> String {
+    match (c.ceiling_kg, c.limiting_joint) {
+        (Some(kg), Some(j)) => format!("{kg:.1} kg ({j}-limited)"),
+        _ => "none (every joint holds the heaviest load tried)".into(),
+    }
+}
+
+/// The static ceiling's lines (docs/model.md §13): the start posture's with each joint's
+/// needed and available torques at it, and the path's lowest with its posture.
+fn ceiling_lines(o: &mut String, c: &LiftCeiling) {
+    let s = &c.start;
+    let torques: Vec<String> = [
+        ("hip", s.needed_torque_nm.hip, s.available_torque_nm.hip),
+        ("knee", s.needed_torque_nm.knee, s.available_torque_nm.knee),
+        (
+            "ankle",
+            s.needed_torque_nm.ankle,
+            s.available_torque_nm.ankle,
+        ),
+    ]
+    .iter()
+    .map(|(j, need, have)| format!("{j} {need:.0}/{have:.0}"))
+    .collect();
+    let _ = writeln!(
+        o,
+        "  static ceiling of the start posture: {}; needed/available N m there: {} \
+         (full activation, at rest; a reference, not a bound: a lift can exceed it by changing \
+         posture or with momentum)",
+        ceiling_words(s),
+        torques.join(", ")
+    );
+    let m = &c.path_minimum;
+    let _ = writeln!(
+        o,
+        "  lowest static ceiling on the straight path to standing ({} postures): {} at hip \
+         {:.1} deg, knee {:.1} deg, ankle {:.1} deg ({:.0} % of the way)",
+        c.path_postures,
+        ceiling_words(m),
+        m.angles_rad.hip.to_degrees(),
+        m.angles_rad.knee.to_degrees(),
+        m.angles_rad.ankle.to_degrees(),
+        c.path_minimum_fraction * 100.0
+    );
 }

@@ -2,12 +2,14 @@
 //! model lifts from the scene's start posture to standing with no flight phase. Each load's
 //! activation timings are searched (minimising the distance from standing,
 //! [`crate::search::lift`]); the load is bracketed upwards or downwards from a start load
-//! in steps, then bisected to the resolution.
+//! in steps, then bisected to the resolution. The report carries the start posture's static
+//! ceiling ([`super::ceiling`]) beside it.
 
 use std::collections::BTreeMap;
 
 use serde::Serialize;
 
+use super::ceiling::{self, LiftCeiling};
 use super::{check_load, load_options, named, with_load, Checkpoints};
 use crate::analysis::JointValues;
 use crate::error::{Error, Result};
@@ -95,6 +97,14 @@ pub struct OneRepMaxReport {
     pub bounds: SearchBounds,
     /// Rise of the bar point from the start posture to standing, m.
     pub standing_rise_m: f64,
+    /// The static ceiling of the start posture, kg ([`ceiling`]): the heaviest extra load
+    /// the generators hold there at full activation and rest (`None`: no ceiling below
+    /// [`ceiling::MAX_CEILING_KG`]). A reference: a lift may exceed it by changing posture
+    /// or with momentum, and the search does not use it.
+    pub static_ceiling_kg: Option<f64>,
+    /// The static ceiling in full: the start posture's limiting joint and torques, and the
+    /// lowest ceiling on the straight path in joint space to standing, with its posture.
+    pub static_ceiling: LiftCeiling,
     /// Search method.
     pub method: &'static str,
     /// The run's seed.
@@ -205,6 +215,7 @@ pub fn run(
         .filter(|(a, _)| Some(a.load_kg) == lo)
         .max_by(|a, b| a.0.load_kg.total_cmp(&b.0.load_kg))
         .cloned();
+    let ceiling = ceiling::lift_ceiling(scene);
     let report = OneRepMaxReport {
         one_rep_max_kg: best.as_ref().map(|(a, _)| a.load_kg),
         timings: best.as_ref().map(|(a, _)| a.timings.clone()),
@@ -213,6 +224,8 @@ pub fn run(
         standing: o.standing,
         bounds: o.bounds,
         standing_rise_m: standing_rise(&with_load(scene, o.start_kg)),
+        static_ceiling_kg: ceiling.start.ceiling_kg,
+        static_ceiling: ceiling,
         method: o.search.method.name(),
         seed: o.search.seed,
         messages,

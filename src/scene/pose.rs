@@ -7,7 +7,7 @@ use std::f64::consts::{FRAC_PI_2, PI};
 
 use crate::engine::DVec2;
 
-use super::Scene;
+use super::{Joints, Scene, Subject};
 
 /// World positions and segment angles of the start posture.
 #[derive(Debug, Clone, Copy)]
@@ -35,8 +35,12 @@ pub fn direction(a: f64) -> DVec2 {
 
 /// Places the segments for a start posture with the heel at the origin and the sole flat.
 pub fn start_pose(scene: &Scene) -> StartPose {
-    let s = &scene.subject;
-    let p = &scene.start_posture;
+    pose_at(&scene.subject, &scene.start_posture)
+}
+
+/// Places the segments of `s` at the joint angles `p` (rad) with the heel at the origin and
+/// the sole flat: the foot, and so the ankle, stay where they are whatever the angles.
+pub fn pose_at(s: &Subject, p: &Joints<f64>) -> StartPose {
     let phi_foot = 0.0;
     let phi_shanks = p.ankle + FRAC_PI_2 + phi_foot;
     let phi_thighs = PI + phi_shanks - p.knee;
