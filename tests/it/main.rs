@@ -10,6 +10,7 @@ mod common;
 mod annealing;
 mod bench;
 mod budget;
+mod ceiling;
 mod cli;
 mod contact;
 mod controller;
