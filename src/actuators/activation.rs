@@ -11,9 +11,10 @@ pub fn quintic(z: f64) -> f64 {
 }
 
 /// Activation of one generator at time `t_clock` on its own clock (docs/model.md §7): from
-/// `initial` up to 1 over `ramp_s`, starting at `onset_s`.
-pub fn activation(r: &Ramp, t_clock: f64) -> f64 {
-    r.initial + (1.0 - r.initial) * quintic((t_clock - r.onset_s) / r.ramp_s)
+/// the initial level `a0` (the ramp's, `Hold` resolved) up to 1 over `ramp_s`, starting at
+/// `onset_s`.
+pub fn activation(r: &Ramp, a0: f64, t_clock: f64) -> f64 {
+    a0 + (1.0 - a0) * quintic((t_clock - r.onset_s) / r.ramp_s)
 }
 
 /// Time on the activation clock at which the fall of docs/model.md §18 starts, s: `delay_s`
@@ -24,14 +25,15 @@ pub fn fall_start(r: &Ramp, fall: &FallRamp) -> f64 {
 
 /// Activation with a fall (docs/model.md §18): the rise of [`activation`], then, from
 /// [`fall_start`], the same quintic down from 1 to `fall.level` over `fall.ramp_s`.
-pub fn activation_with_fall(r: &Ramp, fall: &FallRamp, t_clock: f64) -> f64 {
+pub fn activation_with_fall(r: &Ramp, a0: f64, fall: &FallRamp, t_clock: f64) -> f64 {
     let down = quintic((t_clock - fall_start(r, fall)) / fall.ramp_s);
-    activation(r, t_clock) - (1.0 - fall.level) * down
+    activation(r, a0, t_clock) - (1.0 - fall.level) * down
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::scene::Initial;
 
     fn close(a: f64, b: f64, tol: f64) {
         assert!((a - b).abs() <= tol, "{a} vs {b} (tol {tol})");
@@ -60,24 +62,26 @@ mod tests {
 
     #[test]
     fn activation_onset_and_initial_level() {
+        const A0: f64 = 0.2;
         let r = Ramp {
             ramp_s: 0.1,
             onset_s: 0.02,
-            initial: 0.2,
+            initial: Initial::Level(0.2),
         };
-        close(activation(&r, 0.0), 0.2, 0.0);
-        close(activation(&r, 0.02), 0.2, 1e-15);
-        close(activation(&r, 0.07), 0.2 + 0.8 * 0.5, 1e-12);
-        close(activation(&r, 0.12), 1.0, 1e-12);
-        close(activation(&r, 5.0), 1.0, 0.0);
+        close(activation(&r, A0, 0.0), 0.2, 0.0);
+        close(activation(&r, A0, 0.02), 0.2, 1e-15);
+        close(activation(&r, A0, 0.07), 0.2 + 0.8 * 0.5, 1e-12);
+        close(activation(&r, A0, 0.12), 1.0, 1e-12);
+        close(activation(&r, A0, 5.0), 1.0, 0.0);
     }
 
     #[test]
     fn fall_starts_after_full_activation_and_ends_at_its_level() {
+        const A0: f64 = 0.0;
         let r = Ramp {
             ramp_s: 0.1,
             onset_s: 0.02,
-            initial: 0.0,
+            initial: Initial::Level(0.0),
         };
         let f = FallRamp {
             level: 0.3,
@@ -87,20 +91,25 @@ mod tests {
         // Full at 0.12 s, falling from 0.16 s, half-way (quintic(0.5) = 0.5) at 0.185 s.
         close(fall_start(&r, &f), 0.16, 1e-15);
         close(
-            activation_with_fall(&r, &f, 0.07),
-            activation(&r, 0.07),
+            activation_with_fall(&r, 0.0, &f, 0.07),
+            activation(&r, A0, 0.07),
             0.0,
         );
-        close(activation_with_fall(&r, &f, 0.14), 1.0, 0.0);
-        close(activation_with_fall(&r, &f, 0.16), 1.0, 1e-15);
-        close(activation_with_fall(&r, &f, 0.185), 1.0 - 0.7 * 0.5, 1e-12);
-        close(activation_with_fall(&r, &f, 0.21), 0.3, 1e-12);
-        close(activation_with_fall(&r, &f, 3.0), 0.3, 1e-15);
+        close(activation_with_fall(&r, 0.0, &f, 0.14), 1.0, 0.0);
+        close(activation_with_fall(&r, 0.0, &f, 0.16), 1.0, 1e-15);
+        close(
+            activation_with_fall(&r, 0.0, &f, 0.185),
+            1.0 - 0.7 * 0.5,
+            1e-12,
+        );
+        close(activation_with_fall(&r, 0.0, &f, 0.21), 0.3, 1e-12);
+        close(activation_with_fall(&r, 0.0, &f, 3.0), 0.3, 1e-15);
         // The fall is the same quintic: zero slope where it starts and ends.
         let h = 1e-6;
         for t in [0.16, 0.21] {
-            let slope =
-                (activation_with_fall(&r, &f, t + h) - activation_with_fall(&r, &f, t - h)) / h;
+            let slope = (activation_with_fall(&r, 0.0, &f, t + h)
+                - activation_with_fall(&r, 0.0, &f, t - h))
+                / h;
             assert!(slope.abs() < 1e-4, "slope {slope} at {t}");
         }
     }

@@ -23,7 +23,8 @@ pub use model_b::{
 pub use tendon::{implicit_step, TendonStep};
 
 use crate::scene::{
-    ActivationClock, ActivationSettings, Generators, Joint, Joints, Tendon, TorqueModel,
+    check::Invalid, statics, ActivationClock, ActivationSettings, Generators, Initial, Joint,
+    Joints, Scene, Tendon, TorqueModel,
 };
 
 /// Torque-angle factor (docs/model.md §6.1): `1 - k2 (theta - theta_opt)^2`, clamped to >= 0.
@@ -119,6 +120,9 @@ pub struct ActuatorState {
     pub stretch: [f64; 3],
     /// Tendon (spring) torque of the last step, N m.
     pub torque: [f64; 3],
+    /// Each generator's initial activation level: the scene's, or for a `Hold` the level at
+    /// which the generator gives the holding torque of the last hold step (docs/model.md §7).
+    pub initial: [f64; 3],
 }
 
 /// The three torque generators of a model, ready to evaluate every step (what never changes
@@ -128,26 +132,64 @@ pub struct TorqueGenerators {
     model: TorqueModel,
     gens: Generators,
     activation: ActivationSettings,
+    /// Each joint's initial activation level, `Hold` resolved.
+    initial: [f64; 3],
     hold_s: f64,
     /// Tendon stiffness of each joint, N m/rad, when the scene has tendons.
     tendon_k: Option<[f64; 3]>,
 }
 
 impl TorqueGenerators {
-    /// From the scene's generators, chosen model and activation (no tendons).
+    /// From the scene's generators, chosen model and activation, with the initial levels
+    /// `initial` (hip, knee, ankle) in place of the activation's (no tendons).
     pub fn new(
         model: TorqueModel,
         gens: &Generators,
         activation: &ActivationSettings,
         hold_s: f64,
+        initial: [f64; 3],
     ) -> Self {
         TorqueGenerators {
             model,
             gens: gens.clone(),
             activation: *activation,
+            initial,
             hold_s,
             tendon_k: None,
         }
+    }
+
+    /// The scene's generators with its tendons, each `Hold` initial level resolved
+    /// ([`hold_levels`]); an error names the joint whose `Hold` is above full activation.
+    pub fn for_scene(scene: &Scene) -> Result<Self, Invalid> {
+        let a = &scene.activation;
+        let levels = hold_levels(scene);
+        let mut initial = [0.0; 3];
+        for (i, j) in Joint::ALL.into_iter().enumerate() {
+            initial[i] = match a.timing.get(j).initial {
+                Initial::Level(x) => x,
+                Initial::Hold if *levels.get(j) > 1.0 => {
+                    return Err((
+                        format!("activation.timing.{}.initial", j.name()),
+                        format!(
+                            "Hold needs {:.3} of full activation: the {} generator cannot hold \
+                             the start posture",
+                            levels.get(j),
+                            j.name()
+                        ),
+                    ))
+                }
+                Initial::Hold => *levels.get(j),
+            };
+        }
+        Ok(TorqueGenerators::new(
+            scene.torque_model,
+            &scene.subject.generators,
+            a,
+            scene.hold_s,
+            initial,
+        )
+        .with_tendons(scene.tendons.as_ref()))
     }
 
     /// With the scene's tendons (docs/model.md §18), if it has any.
@@ -175,6 +217,7 @@ impl TorqueGenerators {
     pub fn start_state(&self, angle: &[f64; 3]) -> ActuatorState {
         ActuatorState {
             cc_angle: *angle,
+            initial: self.initial,
             ..ActuatorState::default()
         }
     }
@@ -182,14 +225,36 @@ impl TorqueGenerators {
     /// During the hold (docs/model.md §7, §18): the joints carry the holding torques `torque`
     /// (N m) at angles `angle` (rad); each tendon is stretched by torque / k with its
     /// contractile component at rest, so the release starts from that equilibrium.
+    ///
+    /// A `Hold` initial level becomes the level at which the generator, at rest (ω = 0) at its
+    /// contractile angle, gives that torque, at most 1: so the release starts from the hold's
+    /// torque on whatever contact the posture settled on.
     pub fn hold(&self, state: &mut ActuatorState, angle: &[f64; 3], torque: &[f64; 3]) {
-        let Some(k) = self.tendon_k else { return };
-        for i in 0..3 {
-            let stretch = torque[i] / k[i];
-            state.stretch[i] = stretch;
-            state.cc_angle[i] = angle[i] + stretch;
-            state.cc_omega[i] = 0.0;
-            state.torque[i] = torque[i];
+        if let Some(k) = self.tendon_k {
+            for i in 0..3 {
+                let stretch = torque[i] / k[i];
+                state.stretch[i] = stretch;
+                state.cc_angle[i] = angle[i] + stretch;
+                state.cc_omega[i] = 0.0;
+                state.torque[i] = torque[i];
+            }
+        }
+        for (i, j) in Joint::ALL.into_iter().enumerate() {
+            if self.activation.timing.get(j).initial == Initial::Hold {
+                let theta = if self.tendon_k.is_some() {
+                    state.cc_angle[i]
+                } else {
+                    angle[i]
+                };
+                let full = self.torque(j, 1.0, theta, 0.0);
+                state.initial[i] = if torque[i] <= 0.0 {
+                    0.0
+                } else if full > 0.0 {
+                    (torque[i] / full).min(1.0)
+                } else {
+                    1.0
+                };
+            }
         }
     }
 
@@ -212,7 +277,7 @@ impl TorqueGenerators {
         let mut act = [0.0; 3];
         let mut torque = [0.0; 3];
         for (i, j) in Joint::ALL.into_iter().enumerate() {
-            act[i] = self.activation(j, t);
+            act[i] = self.activation(j, state.initial[i], t);
             match self.tendon_k {
                 None => torque[i] = self.torque(j, act[i], angle[i], omega[i]),
                 Some(k) => {
@@ -252,17 +317,17 @@ impl TorqueGenerators {
         (act, torque)
     }
 
-    /// Activation of joint `j` at simulation time `t` (respecting the clock origin), with its
-    /// fall (docs/model.md §18) when the scene has one.
-    pub fn activation(&self, j: Joint, t: f64) -> f64 {
+    /// Activation of joint `j` from the initial level `a0` at simulation time `t`
+    /// (respecting the clock origin), with its fall (docs/model.md §18) when the scene has one.
+    pub fn activation(&self, j: Joint, a0: f64, t: f64) -> f64 {
         let tc = match self.activation.clock {
             ActivationClock::Start => t,
             ActivationClock::Release => t - self.hold_s,
         };
         let ramp = self.activation.timing.get(j);
         match &self.activation.fall {
-            None => activation(ramp, tc),
-            Some(f) => activation_with_fall(ramp, f.timing.get(j), tc),
+            None => activation(ramp, a0, tc),
+            Some(f) => activation_with_fall(ramp, a0, f.timing.get(j), tc),
         }
     }
 
@@ -285,6 +350,36 @@ impl TorqueGenerators {
             ),
         }
     }
+}
+
+/// The activation level per joint at which each generator at the start posture (ω = 0,
+/// Model B's differential activation at ω = 0 included, no tendon stretch) gives the joint's
+/// holding torque (docs/model.md §7): the holding torque over the generator's torque at full
+/// activation (a generator's torque is proportional to its activation). 0 where the holding
+/// torque is not an extension (gravity already turns the joint the generator's way); above
+/// 1 where the posture cannot be held, and infinite where the generator gives nothing there.
+pub fn hold_levels(scene: &Scene) -> Joints<f64> {
+    let gens = TorqueGenerators::new(
+        scene.torque_model,
+        &scene.subject.generators,
+        &scene.activation,
+        scene.hold_s,
+        [1.0; 3],
+    );
+    let needed = statics::start_holding_torques(scene);
+    Joints::from_fn(|j| {
+        let (need, full) = (
+            *needed.get(j),
+            gens.torque(j, 1.0, *scene.start_posture.get(j), 0.0),
+        );
+        if need <= 0.0 {
+            0.0
+        } else if full > 0.0 {
+            need / full
+        } else {
+            f64::INFINITY
+        }
+    })
 }
 
 #[cfg(test)]

@@ -73,7 +73,16 @@ impl SceneArgs {
 
 /// A scene file, or a shipped scene by name, with overrides.
 pub(crate) fn load(scene: &Path, overrides: &[Override]) -> squatjump::Result<squatjump::Scene> {
-    squatjump::load_scene(scene, overrides)
+    let sc = squatjump::load_scene(scene, overrides)?;
+    // What only the generators can tell: a `Hold` initial level above full activation.
+    squatjump::actuators::TorqueGenerators::for_scene(&sc).map_err(|(field, message)| {
+        squatjump::Error::Invalid {
+            path: scene.to_path_buf(),
+            field,
+            message,
+        }
+    })?;
+    Ok(sc)
 }
 
 /// Changes to the scene without editing it.

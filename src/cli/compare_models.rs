@@ -48,7 +48,7 @@ pub(crate) fn compare_models_command(a: &CompareModelsArgs) -> anyhow::Result<()
     let scenes = a
         .scenes
         .iter()
-        .map(|p| squatjump::load_scene(p, &overrides))
+        .map(|p| super::args::load(p, &overrides))
         .collect::<squatjump::Result<Vec<_>>>()?;
     let threads = a
         .threads

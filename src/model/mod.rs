@@ -432,14 +432,7 @@ impl Model {
             narrow_phase: NarrowPhase::new(),
             ccd: CCDSolver::new(),
         };
-        let s = &scene.subject;
-        let generators = TorqueGenerators::new(
-            scene.torque_model,
-            &s.generators,
-            &scene.activation,
-            scene.hold_s,
-        )
-        .with_tendons(scene.tendons.as_ref());
+        let generators = TorqueGenerators::for_scene(scene).map_err(|e| invalid(scene, e))?;
         let max_steps = (scene.integration.end_s / scene.integration.dt_s).ceil() as usize;
         let (foot, shanks, thighs, upper_body) = (foot, segs.shanks, segs.thighs, segs.upper_body);
         Ok(Model {

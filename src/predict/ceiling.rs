@@ -29,8 +29,7 @@
 use serde::Serialize;
 
 use crate::actuators::TorqueGenerators;
-use crate::engine::DVec2;
-use crate::scene::{direction, pose_at, Barbell, Joint, Joints, Scene, DEFAULT_BARBELL_DISTANCE_M};
+use crate::scene::{statics, Barbell, Joint, Joints, Scene, DEFAULT_BARBELL_DISTANCE_M};
 
 /// Heaviest load the bisection tries, kg: a posture whose joints all hold it (near standing,
 /// every segment nearly above the ankle) has no ceiling (`None`).
@@ -92,39 +91,11 @@ fn bar_distance_m(scene: &Scene) -> f64 {
 }
 
 /// Holding torques (N m) at the joint angles `angles` (rad) with an extra load of `load_kg`
-/// in place of the scene's barbell: hip = Σ m g (x − x_hip) over the upper body and the
-/// barbell, knee = −Σ m g (x − x_knee) over those and the thighs, ankle = Σ m g (x − x_ankle)
-/// over those and the shanks, x each part's centre of mass (docs/model.md §7).
+/// in place of the scene's barbell, at the scene's bar distance (docs/model.md §7):
+/// [`statics::holding_torques`] with [`Barbell::for_load`]'s barbell.
 pub fn holding_torques(scene: &Scene, angles: &Joints<f64>, load_kg: f64) -> Joints<f64> {
-    let s = &scene.subject;
-    let p = pose_at(s, angles);
-    let g = scene.gravity_m_s2;
     let bar = Barbell::for_load(load_kg, bar_distance_m(scene));
-    let at = |from: DVec2, phi: f64, r: f64| (from + direction(phi) * r).x;
-    let parts = [
-        (
-            s.upper_body.mass_kg,
-            at(p.hip, p.phi_upper, s.upper_body.com_from_lower_joint_m),
-        ),
-        bar.map_or((0.0, p.hip.x), |b| {
-            (b.mass_kg, at(p.hip, p.phi_upper, b.distance_from_hip_m))
-        }),
-        (
-            s.thighs.mass_kg,
-            at(p.knee, p.phi_thighs, s.thighs.com_from_lower_joint_m),
-        ),
-        (
-            s.shanks.mass_kg,
-            at(p.ankle, p.phi_shanks, s.shanks.com_from_lower_joint_m),
-        ),
-    ];
-    let moment =
-        |n: usize, x: f64| -> f64 { parts[..n].iter().map(|(m, c)| m * g * (c - x)).sum() };
-    Joints {
-        hip: moment(2, p.hip.x),
-        knee: -moment(3, p.knee.x),
-        ankle: moment(4, p.ankle.x),
-    }
+    statics::holding_torques(scene, angles, bar.as_ref())
 }
 
 /// The generators' torques (N m) at the joint angles `angles` (rad), full activation and
@@ -135,6 +106,8 @@ pub fn available_torques(scene: &Scene, angles: &Joints<f64>) -> Joints<f64> {
         &scene.subject.generators,
         &scene.activation,
         scene.hold_s,
+        // Full activation throughout: the timing is not used here.
+        [1.0; 3],
     );
     Joints::from_fn(|j| gens.torque(j, 1.0, *angles.get(j), 0.0))
 }

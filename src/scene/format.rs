@@ -38,8 +38,62 @@ pub struct Ramp {
     pub ramp_s: f64,
     /// Onset delay, s.
     pub onset_s: f64,
-    /// Initial activation level a0 (0..1).
-    pub initial: f64,
+    /// Initial activation level a0: a level from 0 to 1, or `Hold`, the level at which the
+    /// generator holds the start posture (docs/model.md §7).
+    pub initial: Initial,
+}
+
+/// A generator's initial activation level (docs/model.md §7): a number from 0 to 1, or
+/// `Hold`, the level at which the generator at the start posture (ω = 0, Model B's
+/// differential activation included) gives the joint's holding torque, so that the release
+/// starts without a step in the torque. The model resolves `Hold` when it is built.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Initial {
+    /// This level, 0..1.
+    Level(f64),
+    /// The level that holds the start posture.
+    Hold,
+}
+
+impl Initial {
+    /// The level, if it is a number (`None` for `Hold`).
+    pub fn level(self) -> Option<f64> {
+        match self {
+            Initial::Level(a) => Some(a),
+            Initial::Hold => None,
+        }
+    }
+}
+
+impl Serialize for Initial {
+    fn serialize<Se: serde::Serializer>(&self, s: Se) -> std::result::Result<Se::Ok, Se::Error> {
+        match self {
+            Initial::Level(a) => s.serialize_f64(*a),
+            Initial::Hold => s.serialize_unit_variant("Initial", 1, "Hold"),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for Initial {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Initial, D::Error> {
+        // Untagged, so that RON's bare `Hold` reaches us as its name.
+        #[derive(Deserialize)]
+        #[serde(untagged)]
+        enum Repr {
+            Level(f64),
+            Word(String),
+        }
+        match Repr::deserialize(d) {
+            Ok(Repr::Level(a)) => Ok(Initial::Level(a)),
+            Ok(Repr::Word(w)) if w == "Hold" => Ok(Initial::Hold),
+            Ok(Repr::Word(w)) => Err(serde::de::Error::custom(format!(
+                "`{w}`: expected an activation level from 0 to 1 or `Hold`"
+            ))),
+            Err(_) => Err(serde::de::Error::custom(
+                "expected an activation level from 0 to 1 or `Hold`",
+            )),
+        }
+    }
 }
 
 /// Activation of the three generators.

@@ -25,6 +25,7 @@ pub mod check;
 pub mod ranges;
 pub mod rest;
 pub mod shipped;
+pub mod statics;
 
 pub use format::*;
 pub use overrides::*;

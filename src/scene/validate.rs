@@ -315,12 +315,9 @@ fn posture_and_timing(s: &Scene) -> std::result::Result<(), Invalid> {
             0.0,
             10.0,
         )?;
-        in_range(
-            &format!("activation.timing.{n}.initial"),
-            r.initial,
-            0.0,
-            1.0,
-        )?;
+        if let Some(a) = r.initial.level() {
+            in_range(&format!("activation.timing.{n}.initial"), a, 0.0, 1.0)?;
+        }
     }
     in_range("hold_s", s.hold_s, 0.0, 10.0)?;
     Ok(())

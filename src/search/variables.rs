@@ -3,7 +3,7 @@
 
 use serde::Serialize;
 
-use crate::scene::{Joint, Scene};
+use crate::scene::{Initial, Joint, Scene};
 
 use super::ScoreTerm;
 
@@ -202,7 +202,7 @@ pub fn apply(scene: &Scene, vars: &[Variable], x: &[f64]) -> Scene {
         match (v.part, fall) {
             (Part::Ramp, _) => t.ramp_s = value,
             (Part::Onset, _) => t.onset_s = value,
-            (Part::Initial, _) => t.initial = value,
+            (Part::Initial, _) => t.initial = Initial::Level(value),
             (Part::FallLevel, Some(f)) => f.level = value,
             (Part::FallRamp, Some(f)) => f.ramp_s = value,
             (Part::FallDelay, Some(f)) => f.delay_s = value,
@@ -218,6 +218,8 @@ pub fn apply(scene: &Scene, vars: &[Variable], x: &[f64]) -> Scene {
 
 /// The current values of the variables in the scene.
 pub fn current(scene: &Scene, vars: &[Variable]) -> Vec<f64> {
+    // A `Hold` initial level is searched from the level it stands for.
+    let hold = crate::actuators::hold_levels(scene);
     vars.iter()
         .map(|v| {
             let t = scene.activation.timing.get(v.joint);
@@ -229,7 +231,7 @@ pub fn current(scene: &Scene, vars: &[Variable]) -> Vec<f64> {
                 (Part::FootDissipation, _) => c.dissipation_s_per_m,
                 (Part::Ramp, _) => t.ramp_s,
                 (Part::Onset, _) => t.onset_s,
-                (Part::Initial, _) => t.initial,
+                (Part::Initial, _) => t.initial.level().unwrap_or(*hold.get(v.joint)),
                 (Part::FallLevel, Some(f)) => f.level,
                 (Part::FallRamp, Some(f)) => f.ramp_s,
                 (Part::FallDelay, Some(f)) => f.delay_s,

@@ -7,6 +7,7 @@
 
 mod common;
 
+mod activation_start;
 mod annealing;
 mod bench;
 mod budget;

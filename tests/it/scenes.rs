@@ -49,7 +49,11 @@ fn condition_files_agree_outside_their_condition() {
             "{name}: integration"
         );
         for r in s.activation.timing.as_array() {
-            assert_eq!(r.initial, 0.0, "{name}: published runs start from a0 = 0");
+            assert_eq!(
+                r.initial,
+                squatjump::scene::Initial::Level(0.0),
+                "{name}: published runs start from a0 = 0"
+            );
         }
     }
 }

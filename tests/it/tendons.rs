@@ -195,7 +195,7 @@ fn standing_still_with_tendons_keeps_the_posture() {
                 squatjump::scene::Joint::Knee => &mut sc.activation.timing.knee,
                 squatjump::scene::Joint::Ankle => &mut sc.activation.timing.ankle,
             };
-            t.initial = hold[i] / full;
+            t.initial = squatjump::scene::Initial::Level(hold[i] / full);
             t.onset_s = 10.0;
         }
         let res = squatjump::simulate(
