@@ -359,19 +359,10 @@ impl TorqueGenerators {
 /// torque is not an extension (gravity already turns the joint the generator's way); above
 /// 1 where the posture cannot be held, and infinite where the generator gives nothing there.
 pub fn hold_levels(scene: &Scene) -> Joints<f64> {
-    let gens = TorqueGenerators::new(
-        scene.torque_model,
-        &scene.subject.generators,
-        &scene.activation,
-        scene.hold_s,
-        [1.0; 3],
-    );
     let needed = statics::start_holding_torques(scene);
+    let full = rest_torques(scene, &scene.start_posture);
     Joints::from_fn(|j| {
-        let (need, full) = (
-            *needed.get(j),
-            gens.torque(j, 1.0, *scene.start_posture.get(j), 0.0),
-        );
+        let (need, full) = (*needed.get(j), *full.get(j));
         if need <= 0.0 {
             0.0
         } else if full > 0.0 {
@@ -380,6 +371,21 @@ pub fn hold_levels(scene: &Scene) -> Joints<f64> {
             f64::INFINITY
         }
     })
+}
+
+/// The scene's generators' torques (N m) at the joint angles `angles` (rad), at full
+/// activation and rest (ω = 0): both legs, the strength factor, and for Model B the
+/// differential activation at ω = 0.
+pub fn rest_torques(scene: &Scene, angles: &Joints<f64>) -> Joints<f64> {
+    let gens = TorqueGenerators::new(
+        scene.torque_model,
+        &scene.subject.generators,
+        &scene.activation,
+        scene.hold_s,
+        // Full activation throughout: the timing is not used here.
+        [1.0; 3],
+    );
+    Joints::from_fn(|j| gens.torque(j, 1.0, *angles.get(j), 0.0))
 }
 
 #[cfg(test)]

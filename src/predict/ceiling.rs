@@ -7,7 +7,7 @@
 //! gravitational moments about each joint of everything above it, the barbell included (its
 //! mass from [`Barbell::for_load`] at the scene's `distance_from_hip_m` along the upper-body
 //! axis, §4), both legs lumped. The posture is placed as the model places its start posture
-//! ([`pose_at`]): sole flat, heel at the origin, so the ankle stays put and only the three
+//! ([`crate::scene::pose_at`]): sole flat, heel at the origin, so the ankle stays put and only the three
 //! joint angles change. **Available torques** are the generators' (Model A or B, the scene's)
 //! at full activation and ω = 0, both legs and the strength factor applied: Model B's
 //! differential activation at ω = 0 is included (§6.3). A tendon is not modelled here: its
@@ -28,7 +28,6 @@
 
 use serde::Serialize;
 
-use crate::actuators::TorqueGenerators;
 use crate::scene::{statics, Barbell, Joint, Joints, Scene, DEFAULT_BARBELL_DISTANCE_M};
 
 /// Heaviest load the bisection tries, kg: a posture whose joints all hold it (near standing,
@@ -101,15 +100,7 @@ pub fn holding_torques(scene: &Scene, angles: &Joints<f64>, load_kg: f64) -> Joi
 /// The generators' torques (N m) at the joint angles `angles` (rad), full activation and
 /// ω = 0: both legs, the strength factor, and for Model B the differential activation at 0.
 pub fn available_torques(scene: &Scene, angles: &Joints<f64>) -> Joints<f64> {
-    let gens = TorqueGenerators::new(
-        scene.torque_model,
-        &scene.subject.generators,
-        &scene.activation,
-        scene.hold_s,
-        // Full activation throughout: the timing is not used here.
-        [1.0; 3],
-    );
-    Joints::from_fn(|j| gens.torque(j, 1.0, *angles.get(j), 0.0))
+    crate::actuators::rest_torques(scene, angles)
 }
 
 /// One joint's ceiling, kg: the heaviest load from 0 up whose needed torque `needed(load)`
