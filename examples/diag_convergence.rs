@@ -3,7 +3,8 @@
 //! at the scene's dt and at dt / 2, and the largest change. The full version of the check
 //! `tests/it/physics.rs` runs on 16 sets of SJbw.
 //!
-//! `cargo run --release --example diag_convergence [-- --sets N --seed S --interpolate --set FIELD=VALUE ...]`
+//! `cargo run --release --example diag_convergence [-- --sets N --seed S --interpolate --scene NAME --set FIELD=VALUE ...]`
+//! (`--scene`: only that shipped scene, repeatable)
 //! (`--interpolate`: toe-off at the threshold crossing inside the step, GRF and COM velocity
 //! linear across it, instead of at the end of the step)
 
@@ -43,6 +44,7 @@ fn height(scene: &Scene, interpolate: bool) -> (Option<f64>, Option<f64>) {
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let (mut sets, mut seed, mut overrides, mut interpolate) = (16usize, 1u64, Vec::new(), false);
+    let mut only: Vec<String> = Vec::new();
     let mut it = args.iter();
     while let Some(a) = it.next() {
         let mut value = || it.next().cloned().unwrap_or_default();
@@ -51,14 +53,16 @@ fn main() {
             "--seed" => seed = value().parse().expect("--seed S"),
             "--set" => overrides.push(Override::Set(value())),
             "--interpolate" => interpolate = true,
+            "--scene" => only.push(value()),
             other => {
-                eprintln!("diag_convergence: unknown argument {other}\nusage: diag_convergence [--sets N] [--seed S] [--interpolate] [--set FIELD=VALUE]...");
+                eprintln!("diag_convergence: unknown argument {other}\nusage: diag_convergence [--sets N] [--seed S] [--interpolate] [--scene NAME]... [--set FIELD=VALUE]...");
                 std::process::exit(2);
             }
         }
     }
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
-    for name in ["sj_bw", "sj_bw_model_a", "sj_25kg", "sj_50kg"] {
+    let names = ["sj_bw", "sj_bw_model_a", "sj_25kg", "sj_50kg"];
+    for name in names.into_iter().filter(|n| only.is_empty() || only.iter().any(|o| o == n)) {
         let scene = load_scene(&dir.join(format!("{name}.ron")), &overrides).unwrap();
         let dt = scene.integration.dt_s;
         let mut timings = vec![scene.activation.timing];
