@@ -62,7 +62,10 @@ fn main() {
     }
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
     let names = ["sj_bw", "sj_bw_model_a", "sj_25kg", "sj_50kg"];
-    for name in names.into_iter().filter(|n| only.is_empty() || only.iter().any(|o| o == n)) {
+    for name in names
+        .into_iter()
+        .filter(|n| only.is_empty() || only.iter().any(|o| o == n))
+    {
         let scene = load_scene(&dir.join(format!("{name}.ron")), &overrides).unwrap();
         let dt = scene.integration.dt_s;
         let mut timings = vec![scene.activation.timing];

@@ -360,14 +360,30 @@ fn search_text(
     for v in vars {
         let x = report.best_variables[&v.name];
         let (shown, unit) = v.part.shown(x);
+        let bound = match report.variables_at_bounds.get(&v.name) {
+            Some(b) => {
+                let limit = if *b == "lower" { v.lo } else { v.hi };
+                let at = match v.part {
+                    Part::FootStiffnessLog10 | Part::ToeStiffnessLog10 => format!("{limit:.3}"),
+                    p if p.is_level() || p.is_foot_contact() => format!("{limit:.3}"),
+                    _ => format!("{:.1}", v.part.shown(limit).0),
+                };
+                format!("  (at its {b} bound, {at})")
+            }
+            None => String::new(),
+        };
         let _ = match v.part {
             Part::FootStiffnessLog10 | Part::ToeStiffnessLog10 => {
-                writeln!(text, "  {:<16} {:>8.3}: {shown:.4e}{unit}", v.name, x)
+                writeln!(
+                    text,
+                    "  {:<16} {:>8.3}: {shown:.4e}{unit}{bound}",
+                    v.name, x
+                )
             }
             p if p.is_level() || p.is_foot_contact() => {
-                writeln!(text, "  {:<16} {:>8.3}{unit}", v.name, x)
+                writeln!(text, "  {:<16} {:>8.3}{unit}{bound}", v.name, x)
             }
-            _ => writeln!(text, "  {:<16} {shown:>8.1}{unit}", v.name),
+            _ => writeln!(text, "  {:<16} {shown:>8.1}{unit}{bound}", v.name),
         };
     }
     if let Some(p) = &report.profile {

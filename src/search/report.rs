@@ -68,6 +68,9 @@ pub struct SearchReport {
     pub best_variables: BTreeMap<String, f64>,
     /// The best score.
     pub best_score: f64,
+    /// Name -> `"lower"` or `"upper"` for each variable whose best value lies within 2 % of
+    /// its range from that bound (where the bound may have stopped the search).
+    pub variables_at_bounds: BTreeMap<String, &'static str>,
     /// The jump height of the best run, m.
     pub jump_height_m: Option<f64>,
     /// Objective calls.
@@ -134,6 +137,9 @@ impl SearchReport {
             seed: options.seed,
             best_variables: named_values(vars, &result.best_x),
             best_score: result.best_score,
+            variables_at_bounds: (vars.iter().zip(&result.best_x))
+                .filter_map(|(v, x)| v.near_bound(*x).map(|b| (v.name.clone(), b)))
+                .collect(),
             jump_height_m: best_run.jump_height_m,
             evaluations: result.evaluations,
             rollouts: result.rollouts,

@@ -87,6 +87,25 @@ pub struct Variable {
     pub resolution: f64,
 }
 
+/// A value within this share of its variable's range from a bound is reported as at that
+/// bound: the bound, not the data, may have stopped it.
+pub const NEAR_BOUND_SHARE: f64 = 0.02;
+
+impl Variable {
+    /// `"lower"` or `"upper"` when `x` lies within [`NEAR_BOUND_SHARE`] of the range from
+    /// that bound, else `None`.
+    pub fn near_bound(&self, x: f64) -> Option<&'static str> {
+        let margin = NEAR_BOUND_SHARE * (self.hi - self.lo);
+        if x <= self.lo + margin {
+            Some("lower")
+        } else if x >= self.hi - margin {
+            Some("upper")
+        } else {
+            None
+        }
+    }
+}
+
 /// The variables of a search: ramps of the three joints, onsets of knee and ankle (the hip is
 /// the reference, onset 0), and with `initial_activation` the three initial levels.
 pub fn variables(scene: &Scene, goal: &Goal, initial_activation: bool) -> Vec<Variable> {
@@ -250,6 +269,26 @@ pub(super) fn snap(v: &Variable, x: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Within 2 % of the range from a bound is at it; just past that is not.
+    #[test]
+    fn a_value_within_two_percent_of_the_range_is_at_its_bound() {
+        let v = Variable {
+            name: "ankle_ramp_s".into(),
+            joint: Joint::Ankle,
+            part: Part::Ramp,
+            lo: 0.09,
+            hi: 0.36,
+            resolution: 0.001,
+        };
+        let margin = 0.02 * 0.27;
+        assert_eq!(v.near_bound(0.36), Some("upper"));
+        assert_eq!(v.near_bound(0.36 - 0.99 * margin), Some("upper"));
+        assert_eq!(v.near_bound(0.36 - 1.01 * margin), None);
+        assert_eq!(v.near_bound(0.09 + 0.99 * margin), Some("lower"));
+        assert_eq!(v.near_bound(0.09 + 1.01 * margin), None);
+        assert_eq!(v.near_bound(0.2), None);
+    }
 
     /// The foot contact's variables span the subject's bounds (the stiffnesses by decade),
     /// and a point put into a scene reads back the same.
