@@ -120,8 +120,9 @@ pub struct ActuatorState {
     pub stretch: [f64; 3],
     /// Tendon (spring) torque of the last step, N m.
     pub torque: [f64; 3],
-    /// Each generator's initial activation level: the scene's, or for a `Hold` the level at
-    /// which the generator gives the holding torque of the last hold step (docs/model.md §7).
+    /// For a joint whose initial level is `Hold`: the level at which its generator gives the
+    /// holding torque of the last hold step (docs/model.md §7); before the hold, the level
+    /// worked out at the start posture. A numeric level is read from the model instead.
     pub initial: [f64; 3],
 }
 
@@ -277,7 +278,13 @@ impl TorqueGenerators {
         let mut act = [0.0; 3];
         let mut torque = [0.0; 3];
         for (i, j) in Joint::ALL.into_iter().enumerate() {
-            act[i] = self.activation(j, state.initial[i], t);
+            // A level is this model's own (a search's point may set it on a shared hold); a
+            // `Hold` is what the hold found.
+            let a0 = match self.activation.timing.get(j).initial {
+                Initial::Level(a) => a,
+                Initial::Hold => state.initial[i],
+            };
+            act[i] = self.activation(j, a0, t);
             match self.tendon_k {
                 None => torque[i] = self.torque(j, act[i], angle[i], omega[i]),
                 Some(k) => {

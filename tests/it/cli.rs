@@ -661,6 +661,14 @@ fn match_and_optimize_report_write_a_runnable_scene_and_resume() {
     assert_eq!(v["method"], "cmaes");
     assert_eq!(v["goal"], "match");
     assert_eq!(v["best_variables"].as_object().unwrap().len(), 5);
+    // The variables at a bound name variables of the search, and a side.
+    for (name, side) in v["variables_at_bounds"]
+        .as_object()
+        .expect("variables_at_bounds")
+    {
+        assert!(v["best_variables"].get(name).is_some(), "{name}: {v}");
+        assert!(side == "lower" || side == "upper", "{name}: {side}");
+    }
     // Every interval holds its best value, the profile holds the others-fixed one.
     for (name, best) in v["best_variables"].as_object().unwrap() {
         let best = best.as_f64().unwrap();
