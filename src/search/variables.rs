@@ -92,7 +92,7 @@ pub struct Variable {
 pub const NEAR_BOUND_SHARE: f64 = 0.02;
 
 impl Variable {
-    /// `"lower"` or `"upper"` when `x` lies within [`NEAR_BOUND_SHARE`] of the range from
+    /// `"lower"` or `"upper"` when `x` lies within `NEAR_BOUND_SHARE` (2 %) of the range from
     /// that bound, else `None`.
     pub fn near_bound(&self, x: f64) -> Option<&'static str> {
         let margin = NEAR_BOUND_SHARE * (self.hi - self.lo);
