@@ -23,10 +23,12 @@ pub fn result_keys(action: &Action) -> &'static [&'static str] {
         "grf_rmse_n",
         "peak_torque_nm",
         "peak_power_w",
+        "peak_omega_rad_s",
         "limit_violations",
         "total_mass_kg",
         "steps",
         "diverged_at",
+        "measured_as",
         "flight_time_s",
         "flight_height_m",
     ];

@@ -585,11 +585,12 @@ fn the_recordable_keys_of_a_run_point_are_the_keys_of_its_result() {
         .map(|k| k.as_str())
         .collect();
     got.sort();
-    // `diverged_at` is written only for a run that diverged.
+    // `diverged_at` is written only for a run that diverged, `measured_as` only with a
+    // scene `measurement`.
     let mut want: Vec<&str> = squatjump::sweep::plan::result_keys(&plan.file.action)
         .iter()
         .copied()
-        .filter(|k| *k != "diverged_at")
+        .filter(|k| *k != "diverged_at" && *k != "measured_as")
         .collect();
     want.sort();
     assert_eq!(got, want);
