@@ -25,7 +25,7 @@ pub enum StopAt {
 
 /// Flight recorded after toe-off with [`StopAt::Measured`], s: enough for the lab's 6 Hz
 /// zero-lag low-pass to see the joints slow down after toe-off. On matched SJbw timings, 0.1 s
-/// gives the toe-off angles within 0.3 deg and the peak joint speeds within 1 % of what 0.3 s
+/// gives the toe-off angles within 0.3 deg and the peak joint speeds within 1.2 % of what 0.3 s
 /// gives (`examples/diag_measured.rs`); the flight's toe iterations make it cost, so no more.
 pub const MEASURED_FLIGHT_S: f64 = 0.1;
 
