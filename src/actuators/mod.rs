@@ -164,7 +164,13 @@ impl TorqueGenerators {
     /// ([`hold_levels`]); an error names the joint whose `Hold` is above full activation.
     pub fn for_scene(scene: &Scene) -> Result<Self, Invalid> {
         let a = &scene.activation;
-        let levels = hold_levels(scene);
+        // The statics (and on the Hunt–Crossley contact, its rest) only where a joint asks.
+        let any_hold = (a.timing.as_array().iter()).any(|r| r.initial == Initial::Hold);
+        let levels = if any_hold {
+            hold_levels(scene)
+        } else {
+            Joints::from_fn(|_| 0.0)
+        };
         let mut initial = [0.0; 3];
         for (i, j) in Joint::ALL.into_iter().enumerate() {
             initial[i] = match a.timing.get(j).initial {

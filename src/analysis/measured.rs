@@ -48,9 +48,7 @@ pub fn measured_over(r: &RolloutResult, m: &Measurement, flight_s: f64) -> Optio
             s.angle[0], s.angle[1], s.angle[2], s.omega[0], s.omega[1], s.omega[2],
         ]
     });
-    let filtered: Vec<Vec<f64>> = (channels.into_iter())
-        .map(|c| low_pass(&m.kinematics, c))
-        .collect::<Option<_>>()?;
+    let filtered = low_pass(&m.kinematics, channels)?;
     let at_toe_off = times.iter().position(|t| (t - take_off.t).abs() < 1e-9)?;
     let angles = [0, 1, 2].map(|c| filtered[c][at_toe_off]);
     let peak = |c: &[f64], times: &[f64]| {
@@ -62,7 +60,7 @@ pub fn measured_over(r: &RolloutResult, m: &Measurement, flight_s: f64) -> Optio
     let omega = [3, 4, 5].map(|c| peak(&filtered[c], &times));
     // Force plate.
     let (force_times, [force]) = sample(&rows, take_off.t, m.force.rate_hz, |s| [s.grf_y]);
-    let grf = low_pass(&m.force, force)?;
+    let [grf] = low_pass(&m.force, [force])?;
     let peak_grf = peak(&grf, &force_times);
     (omega.iter().all(|w| w.is_finite()) && peak_grf.is_finite()).then(|| MeasuredAs {
         angles_toe_off_rad: angles.into(),
@@ -107,14 +105,18 @@ fn sample<const N: usize>(
     (times, out)
 }
 
-/// The series low-passed as `s` says (unchanged without a cut-off); `None` when it is too
-/// short for the filter's padding.
-fn low_pass(s: &Sampling, series: Vec<f64>) -> Option<Vec<f64>> {
+/// Each series low-passed as `s` says, by one filter (unchanged without a cut-off); `None`
+/// when they are too short for the filter's padding.
+fn low_pass<const N: usize>(s: &Sampling, series: [Vec<f64>; N]) -> Option<[Vec<f64>; N]> {
     let Some(fc) = s.cutoff_hz else {
         return Some(series);
     };
     let filter = Filter::new(s.order, s.rate_hz, Cutoff::LowPass(fc)).ok()?;
-    filter.bidirectional(&series).ok()
+    let mut out: [Vec<f64>; N] = std::array::from_fn(|_| Vec::new());
+    for (o, c) in out.iter_mut().zip(&series) {
+        *o = filter.bidirectional(c).ok()?;
+    }
+    Some(out)
 }
 
 #[cfg(test)]
@@ -140,10 +142,7 @@ mod tests {
             .iter()
             .map(|t| (30.0 * std::f64::consts::TAU * t).sin())
             .collect();
-        let (fs, ff) = (
-            low_pass(&s, slow.clone()).unwrap(),
-            low_pass(&s, fast).unwrap(),
-        );
+        let [fs, ff] = low_pass(&s, [slow.clone(), fast]).unwrap();
         // Away from the ends (the padding's reach).
         for k in 30..210 {
             assert!(

@@ -138,7 +138,8 @@ pub(super) fn ron_value_to_json(text: &str) -> std::result::Result<serde_json::V
     }
     // An empty struct, all fields at their defaults (`measurement=Some(())`): RON reads `()`
     // as the unit, which JSON would make `null` (and an option `None`).
-    if matches!(text, "()" | "Some(())") {
+    let bare: String = text.split_whitespace().collect();
+    if matches!(bare.as_str(), "()" | "Some(())") {
         return Ok(serde_json::Value::Object(serde_json::Map::new()));
     }
     if is_ident(text) && text != "None" {

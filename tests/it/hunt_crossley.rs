@@ -144,30 +144,9 @@ fn the_published_timings_jump_and_the_force_is_smooth() {
     );
 }
 
-/// The largest change of the jump height (mm) when dt is halved, over 16 activation timing
-/// sets drawn by seed 1 inside the scene's search bounds (`bench::draw_timings`), on the
-/// Hunt–Crossley contact with toe-off interpolated; and how many sets jump at both steps.
+/// [`largest_dt_halving_change_mm`] on the Hunt–Crossley contact (toe-off interpolated).
 fn largest_change_on_drawn_sets_mm(name: &str) -> (f64, usize) {
-    let options = squatjump::RolloutOptions {
-        protocol: squatjump::rollout::Protocol::SquatJump(squatjump::StopAt::ToeOff),
-        ..squatjump::RolloutOptions::default()
-    };
-    let h = |sc: &squatjump::Scene| {
-        summarize(&squatjump::simulate(&Model::build(sc), options)).jump_height_m
-    };
-    let base = hunt_crossley(name, &[]);
-    let (mut worst, mut jumps) = (0.0f64, 0);
-    for timing in squatjump::bench::draw_timings(&base, 16, 1) {
-        let mut a = base.clone();
-        a.activation.timing = timing;
-        let mut b = a.clone();
-        b.integration.dt_s = a.integration.dt_s / 2.0;
-        if let (Some(h1), Some(h2)) = (h(&a), h(&b)) {
-            worst = worst.max((h1 - h2).abs() * 1e3);
-            jumps += 1;
-        }
-    }
-    (worst, jumps)
+    largest_dt_halving_change_mm(&hunt_crossley(name, &[]))
 }
 
 /// The time-step criterion itself: halving dt moves h by less than 1 mm on 16 drawn timing

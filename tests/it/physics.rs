@@ -136,13 +136,6 @@ fn halving_the_time_step_changes_jump_height_by_under_1_mm() {
 /// --release --example diag_convergence` prints every set.
 #[test]
 fn halving_the_time_step_on_16_drawn_timing_sets_stays_within_its_measured_bound() {
-    let options = squatjump::RolloutOptions {
-        protocol: squatjump::rollout::Protocol::SquatJump(squatjump::StopAt::ToeOff),
-        ..squatjump::RolloutOptions::default()
-    };
-    let h = |sc: &squatjump::Scene| {
-        summarize(&squatjump::simulate(&Model::build(sc), options)).jump_height_m
-    };
     // The drawn sets that jump at both steps, of 16: a set whose plate unloads while the COM
     // falls is a collapse (outcome fell), not a jump of h = 0 as it once counted. Measured:
     // 15 (SJbw), 9 (Model A), 15 (SJ+25kg), 5 (SJ+50kg).
@@ -152,19 +145,7 @@ fn halving_the_time_step_on_16_drawn_timing_sets_stays_within_its_measured_bound
         ("sj_25kg.ron", 1.22, 14),
         ("sj_50kg.ron", 0.69, 4),
     ] {
-        let base = scene(name, &[]);
-        let (mut worst, mut jumps) = (0.0f64, 0);
-        for timing in squatjump::bench::draw_timings(&base, 16, 1) {
-            let mut a = base.clone();
-            a.activation.timing = timing;
-            let mut b = a.clone();
-            b.integration.dt_s = a.integration.dt_s / 2.0;
-            // Some drawn timings do not leave the ground at all (at either step).
-            if let (Some(h1), Some(h2)) = (h(&a), h(&b)) {
-                worst = worst.max((h1 - h2).abs() * 1e3);
-                jumps += 1;
-            }
-        }
+        let (worst, jumps) = common::largest_dt_halving_change_mm(&scene(name, &[]));
         assert!(jumps >= min_jumps, "{name}: only {jumps} of 16 sets jump");
         assert!(
             worst <= 1.5 * measured_mm,

@@ -37,6 +37,32 @@ pub fn sets(exprs: &[&str]) -> Vec<Override> {
         .collect()
 }
 
+/// The largest change of the jump height (mm) when dt is halved, over 16 activation timing
+/// sets drawn by seed 1 inside `base`'s search bounds (`bench::draw_timings`), each run to
+/// toe-off; and how many sets jump at both steps (some do not leave the ground at all).
+pub fn largest_dt_halving_change_mm(base: &Scene) -> (f64, usize) {
+    let options = RolloutOptions {
+        protocol: Protocol::SquatJump(StopAt::ToeOff),
+        ..RolloutOptions::default()
+    };
+    let h = |sc: &Scene| {
+        squatjump::analysis::summarize(&squatjump::simulate(&Model::build(sc), options))
+            .jump_height_m
+    };
+    let (mut worst, mut jumps) = (0.0f64, 0);
+    for timing in squatjump::bench::draw_timings(base, 16, 1) {
+        let mut a = base.clone();
+        a.activation.timing = timing;
+        let mut b = a.clone();
+        b.integration.dt_s = a.integration.dt_s / 2.0;
+        if let (Some(h1), Some(h2)) = (h(&a), h(&b)) {
+            worst = worst.max((h1 - h2).abs() * 1e3);
+            jumps += 1;
+        }
+    }
+    (worst, jumps)
+}
+
 /// Runs a scene to landing.
 pub fn run(scene: &Scene) -> RolloutResult {
     let model = Model::build(scene);
