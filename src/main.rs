@@ -12,6 +12,7 @@ use cli::exit::{error_line, exit_code, EXIT_INTERNAL, EXIT_OK};
 fn run() -> anyhow::Result<()> {
     match cli::args::parse().command {
         Command::Run(a) => cli::run::run(&a),
+        Command::Calibrate(a) => cli::calibrate::calibrate(&a),
         Command::Compare(a) => cli::compare::compare(&a),
         Command::Match(a) => cli::search::match_command(&a),
         Command::Optimize(a) => cli::search::optimize(&a),

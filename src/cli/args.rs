@@ -8,7 +8,7 @@ use clap::{CommandFactory, FromArgMatches, Parser, Subcommand, ValueEnum};
 use squatjump::scene::TorqueModel;
 use squatjump::{search, Override, StopAt};
 
-use super::{bench, compare, compare_models, fit, loads, one_rep_max, profile, run};
+use super::{bench, calibrate, compare, compare_models, fit, loads, one_rep_max, profile, run};
 use super::{search as search_cli, sweep};
 
 #[derive(Parser)]
@@ -315,6 +315,11 @@ impl ProfileArgs {
 
 #[derive(Subcommand)]
 pub(crate) enum Command {
+    /// Calibrate one subject over several conditions (docs/model.md §20): the shared
+    /// parameters a calibration file names (foot contact, tendons), with their bounds,
+    /// searched together with every condition's own timings, minimising the RMS of the
+    /// conditions' matching scores. --write DIR writes the calibrated subject and scenes.
+    Calibrate(Box<calibrate::CalibrateArgs>),
     /// Match each condition with Model B, Model B with tendons, and Model B with tendons and
     /// a falling activation (docs/model.md §18), same method, budget and seed, and print one
     /// table of the best runs beside the athlete's values.

@@ -3,6 +3,7 @@
 
 pub(crate) mod args;
 pub(crate) mod bench;
+pub(crate) mod calibrate;
 pub(crate) mod compare;
 pub(crate) mod compare_models;
 pub(crate) mod exit;

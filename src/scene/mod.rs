@@ -38,14 +38,14 @@ pub use validate::*;
 /// that has none (docs/model.md §4).
 pub const DEFAULT_BARBELL_DISTANCE_M: f64 = 0.60;
 
-fn read(path: &Path) -> Result<String> {
+pub(crate) fn read(path: &Path) -> Result<String> {
     std::fs::read_to_string(path).map_err(|source| Error::Io {
         path: path.to_path_buf(),
         source,
     })
 }
 
-fn parse<T: serde::de::DeserializeOwned>(path: &Path, text: &str) -> Result<T> {
+pub(crate) fn parse<T: serde::de::DeserializeOwned>(path: &Path, text: &str) -> Result<T> {
     ron::from_str(text).map_err(|e| Error::Parse {
         path: path.to_path_buf(),
         line: e.span.start.line,
@@ -266,9 +266,28 @@ pub fn scene_dir(path: &Path) -> PathBuf {
 /// A loaded scene as RON text, with its subject written out inline: a file `squatjump run`
 /// reads back to the same scene.
 pub fn to_ron(scene: &Scene) -> Result<String> {
+    scene_to_ron(
+        scene,
+        SubjectSource::Inline(Box::new(scene.subject.clone())),
+    )
+}
+
+/// A loaded scene as RON text whose subject is the file `subject_file` beside it (written by
+/// [`subject_to_ron`]): a calibration's condition scenes, which share one subject.
+pub fn to_ron_with_subject_file(scene: &Scene, subject_file: &str) -> Result<String> {
+    scene_to_ron(scene, SubjectSource::File(subject_file.to_string()))
+}
+
+/// A subject as the RON text of a subject file.
+pub fn subject_to_ron(subject: &Subject) -> Result<String> {
+    ron::ser::to_string_pretty(subject, ron::ser::PrettyConfig::default())
+        .map_err(|e| Error::internal(format!("subject as RON: {e}")))
+}
+
+fn scene_to_ron(scene: &Scene, subject: SubjectSource) -> Result<String> {
     let file: SceneFile = SceneOf {
         name: scene.name.clone(),
-        subject: SubjectSource::Inline(Box::new(scene.subject.clone())),
+        subject,
         barbell: scene.barbell,
         start_posture: scene.start_posture,
         torque_model: scene.torque_model,

@@ -115,6 +115,52 @@ pub(super) fn set_path(scene: &mut Scene, expr: &str) -> Result<()> {
     Ok(())
 }
 
+/// The number at a dotted path into the scene (`subject.foot_contact.stiffness`), or why
+/// there is none: what a calibration's shared parameter starts from.
+pub fn value_at(scene: &Scene, path: &str) -> std::result::Result<f64, String> {
+    let root = serde_json::to_value(scene).map_err(|e| e.to_string())?;
+    let slot = json_slot(&root, path)?;
+    slot.as_f64()
+        .ok_or_else(|| format!("`{path}` is not a number in the scene (it is {slot})"))
+}
+
+/// The scene with each dotted path set to its number, in one pass (not validated): a
+/// calibration's shared parameters put into one of its conditions.
+pub fn with_values(scene: &Scene, values: &[(&str, f64)]) -> std::result::Result<Scene, String> {
+    let mut root = serde_json::to_value(scene).map_err(|e| e.to_string())?;
+    for (path, value) in values {
+        let number = serde_json::Number::from_f64(*value)
+            .ok_or_else(|| format!("`{path}`: {value} is not a finite number"))?;
+        let mut slot = &mut root;
+        for key in path.split('.') {
+            slot = slot
+                .get_mut(key)
+                .ok_or_else(|| format!("no field `{key}` on the path `{path}`"))?;
+        }
+        if !slot.is_number() {
+            return Err(format!(
+                "`{path}` is not a number in the scene (it is {slot})"
+            ));
+        }
+        *slot = serde_json::Value::Number(number);
+    }
+    serde_json::from_value(root).map_err(|e| e.to_string())
+}
+
+/// The value at a dotted path of a scene's JSON.
+fn json_slot<'v>(
+    root: &'v serde_json::Value,
+    path: &str,
+) -> std::result::Result<&'v serde_json::Value, String> {
+    let mut slot = root;
+    for key in path.split('.') {
+        slot = slot
+            .get(key)
+            .ok_or_else(|| format!("no field `{key}` on the path `{path}`"))?;
+    }
+    Ok(slot)
+}
+
 /// Reads a RON value into JSON. RON's self-describing parse drops enum variant names, so a
 /// bare `Name` (unit variant) or `Name(...)` (struct variant) at the top is handled here;
 /// `Some(..)`, `None`, numbers, strings, lists, maps and plain structs go through RON.

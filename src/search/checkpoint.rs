@@ -141,13 +141,17 @@ pub fn fingerprint(
     method: &Method,
     seed: u64,
 ) -> String {
-    let text = format!(
+    fingerprint_text(&format!(
         "{}|{:?}|{}|{}|{seed}",
         serde_json::to_string(scene).unwrap_or_default(),
         goal,
         serde_json::to_string(vars).unwrap_or_default(),
         serde_json::to_string(method).unwrap_or_default()
-    );
+    ))
+}
+
+/// The FNV-1a hash of a search's text, as a checkpoint's fingerprint.
+pub(super) fn fingerprint_text(text: &str) -> String {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     for b in text.bytes() {
         h ^= b as u64;

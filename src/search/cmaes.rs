@@ -1,10 +1,9 @@
 //! CMA-ES (crate `cmaes`) in coordinates normalised to the bounds.
 
 use crate::error::{Error, Result};
-use crate::scene::Scene;
 
 use super::evaluator::Evaluator;
-use super::{current, Variable};
+use super::Variable;
 
 /// The textbook population of CMA-ES over `n` variables, 4 + floor(3 ln n), used when none
 /// is given.
@@ -14,7 +13,7 @@ pub(super) fn default_population(n: usize) -> usize {
 
 pub(super) fn cmaes_search(
     ev: &Evaluator,
-    scene: &Scene,
+    start: &[f64],
     vars: &[Variable],
     population: Option<usize>,
     sigma: f64,
@@ -22,7 +21,7 @@ pub(super) fn cmaes_search(
 ) -> Result<()> {
     use cmaes::{CMAESOptions, DVector};
     let n = vars.len();
-    let start: Vec<f64> = current(scene, vars)
+    let start: Vec<f64> = start
         .iter()
         .zip(vars)
         .map(|(c, v)| ((c - v.lo) / (v.hi - v.lo)).clamp(0.0, 1.0))

@@ -13,7 +13,7 @@ use crate::scene::Scene;
 use super::annealing::{annealing, Schedule};
 use super::checkpoint::{fingerprint, Checkpoint};
 use super::cmaes::cmaes_search;
-use super::evaluator::{key, EvalState, Evaluator};
+use super::evaluator::{key, BatchScorer, EvalState, Evaluator};
 use super::grid::grid;
 use super::{Goal, Variable};
 
@@ -120,9 +120,41 @@ pub fn search(
     options: &SearchOptions,
     progress: &(dyn Fn(usize, f64) + Sync),
 ) -> Result<SearchResult> {
+    let fp = fingerprint(scene, vars, goal, &options.method, options.seed);
+    let problem = Problem {
+        scene,
+        vars,
+        goal,
+        start: super::current(scene, vars),
+        fingerprint: fp,
+        batch_scorer: None,
+    };
+    drive(&problem, options, progress)
+}
+
+/// What a search searches: the points of `vars` from `start`, scored by `batch_scorer` or,
+/// without one, by the rollouts of `scene` towards `goal`.
+pub(super) struct Problem<'a> {
+    pub(super) scene: &'a Scene,
+    pub(super) vars: &'a [Variable],
+    pub(super) goal: &'a Goal,
+    /// The starting point of CMA-ES (and the grid's window centre).
+    pub(super) start: Vec<f64>,
+    /// Names the search in its checkpoint.
+    pub(super) fingerprint: String,
+    pub(super) batch_scorer: Option<&'a BatchScorer<'a>>,
+}
+
+/// Runs the search of a problem: the resumed points, the pool, the method, the best.
+pub(super) fn drive(
+    problem: &Problem,
+    options: &SearchOptions,
+    progress: &(dyn Fn(usize, f64) + Sync),
+) -> Result<SearchResult> {
+    let (scene, vars, goal) = (problem.scene, problem.vars, problem.goal);
     let start = Instant::now();
     check_method(&options.method)?;
-    let fp = fingerprint(scene, vars, goal, &options.method, options.seed);
+    let fp = problem.fingerprint.clone();
     let mut cache = HashMap::new();
     let mut order = Vec::new();
     if let Some(cp) = &options.resume {
@@ -159,6 +191,7 @@ pub fn search(
         progress,
         interrupted: std::sync::atomic::AtomicBool::new(false),
         holds: Default::default(),
+        batch_scorer: problem.batch_scorer,
     };
     match &options.method {
         Method::Grid { step, window } => grid(&ev, scene, vars, *step, *window)?,
@@ -180,7 +213,7 @@ pub fn search(
             annealing(&ev, vars, schedule, options.seed, *lookahead)
         }
         Method::Cmaes { population, sigma } => {
-            cmaes_search(&ev, scene, vars, *population, *sigma, options.seed)?
+            cmaes_search(&ev, &problem.start, vars, *population, *sigma, options.seed)?
         }
     }
     ev.save()?;

@@ -59,6 +59,10 @@ impl Holds {
     }
 }
 
+/// Scores a batch of points, in order, inside the evaluator's pool: a search whose points are
+/// not one scene's variables (a calibration's, over several scenes at once).
+pub type BatchScorer<'a> = dyn Fn(&[&[f64]]) -> Vec<f64> + Sync + 'a;
+
 /// Signals that the search must stop now (budget or `stop_after`).
 pub(super) struct Stop;
 
@@ -97,6 +101,8 @@ pub(super) struct Evaluator<'a> {
     pub(super) interrupted: std::sync::atomic::AtomicBool,
     /// The scene's hold, simulated once.
     pub(super) holds: Holds,
+    /// Scores points instead of the scene's rollouts; `scene` and `goal` then go unused.
+    pub(super) batch_scorer: Option<&'a BatchScorer<'a>>,
 }
 
 pub(super) fn key(x: &[f64]) -> Vec<u64> {
@@ -229,6 +235,9 @@ impl Evaluator<'_> {
     fn simulate(&self, xs: &[&[f64]]) -> Vec<f64> {
         if xs.is_empty() {
             return Vec::new();
+        }
+        if let Some(scorer) = self.batch_scorer {
+            return self.pool.install(|| scorer(xs));
         }
         if matches!(self.goal, Goal::Lift(_)) {
             return self.pool.install(|| {

@@ -10,6 +10,7 @@
 //! and so ends exactly where an uninterrupted run ends.
 
 pub mod annealing;
+pub mod calibrate;
 mod checkpoint;
 mod cmaes;
 pub mod defaults;

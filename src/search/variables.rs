@@ -40,6 +40,10 @@ pub enum Part {
     ToeStiffnessLog10,
     /// The Hunt–Crossley dissipation c, s/m.
     FootDissipation,
+    /// A calibration's shared parameter, named by its `--set` path (docs/model.md §20).
+    Shared,
+    /// A calibration's shared parameter searched as its base-10 logarithm.
+    SharedLog10,
 }
 
 impl Part {
@@ -56,6 +60,12 @@ impl Part {
         )
     }
 
+    /// Whether the variable is a calibration's shared parameter (set by its path, not by
+    /// [`apply`]).
+    pub fn is_shared(self) -> bool {
+        matches!(self, Part::Shared | Part::SharedLog10)
+    }
+
     /// A value of the variable as outputs show it: (value, unit). Times in ms, a stiffness
     /// as itself (10^x, N/m^1.5 at the default exponent), levels and dissipation as they are.
     pub fn shown(self, x: f64) -> (f64, &'static str) {
@@ -63,6 +73,8 @@ impl Part {
             Part::Initial | Part::FallLevel => (x, ""),
             Part::FootStiffnessLog10 | Part::ToeStiffnessLog10 => (10f64.powf(x), " N/m^n"),
             Part::FootDissipation => (x, " s/m"),
+            Part::Shared => (x, ""),
+            Part::SharedLog10 => (10f64.powf(x), ""),
             Part::Ramp | Part::Onset | Part::FallRamp | Part::FallDelay => (x * 1e3, " ms"),
         }
     }
@@ -121,8 +133,12 @@ pub fn variables(scene: &Scene, goal: &Goal, initial_activation: bool) -> Vec<Va
             Part::FallLevel => "fall_level",
             Part::FallRamp => "fall_ramp_s",
             Part::FallDelay => "fall_delay_s",
-            Part::FootStiffnessLog10 | Part::ToeStiffnessLog10 | Part::FootDissipation => {
-                unreachable!("foot contact variables are made by foot_contact_variables")
+            Part::FootStiffnessLog10
+            | Part::ToeStiffnessLog10
+            | Part::FootDissipation
+            | Part::Shared
+            | Part::SharedLog10 => {
+                unreachable!("foot contact and shared variables are made elsewhere")
             }
         };
         Variable {
@@ -204,7 +220,7 @@ pub fn apply(scene: &Scene, vars: &[Variable], x: &[f64]) -> Scene {
             Part::FootDissipation => c.dissipation_s_per_m = value,
             _ => {}
         }
-        if v.part.is_foot_contact() {
+        if v.part.is_foot_contact() || v.part.is_shared() {
             continue;
         }
         let a = &mut s.activation;
@@ -228,7 +244,14 @@ pub fn apply(scene: &Scene, vars: &[Variable], x: &[f64]) -> Scene {
             // A fall variable without a fall in the scene sets nothing ([`variables`] makes
             // them only for a scene with one); the foot contact's are set above.
             (_, None)
-            | (Part::FootStiffnessLog10 | Part::ToeStiffnessLog10 | Part::FootDissipation, _) => {}
+            | (
+                Part::FootStiffnessLog10
+                | Part::ToeStiffnessLog10
+                | Part::FootDissipation
+                | Part::Shared
+                | Part::SharedLog10,
+                _,
+            ) => {}
         }
     }
     s.activation.timing.hip.onset_s = s.activation.timing.hip.onset_s.max(0.0);
@@ -254,7 +277,7 @@ pub fn current(scene: &Scene, vars: &[Variable]) -> Vec<f64> {
                 (Part::FallLevel, Some(f)) => f.level,
                 (Part::FallRamp, Some(f)) => f.ramp_s,
                 (Part::FallDelay, Some(f)) => f.delay_s,
-                (_, None) => f64::NAN,
+                (Part::Shared | Part::SharedLog10, _) | (_, None) => f64::NAN,
             }
         })
         .collect()

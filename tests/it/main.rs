@@ -11,6 +11,7 @@ mod activation_start;
 mod annealing;
 mod bench;
 mod budget;
+mod calibrate;
 mod ceiling;
 mod cli;
 mod contact;
