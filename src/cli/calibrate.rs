@@ -4,7 +4,9 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use squatjump::search::calibrate::{load_calibration, Calibration, CalibrationReport};
+use squatjump::search::calibrate::{
+    load_calibration, Calibration, CalibrationReport, IntervalOptions,
+};
 use squatjump::search::{self, defaults, Method, ScoreTerm, SearchOptions};
 
 use super::args::{MethodArg, OverrideArgs};
@@ -66,6 +68,16 @@ pub(crate) struct CalibrateArgs {
     /// --checkpoint names another file).
     #[arg(long, value_name = "FILE")]
     resume: Option<PathBuf>,
+    /// Skip the intervals of how well each shared parameter is known, walked after the
+    /// search (each step of a walk re-optimises every condition's timings).
+    #[arg(long)]
+    no_intervals: bool,
+    /// Intervals: the score tolerance above the best (deg-equivalents).
+    #[arg(long, default_value_t = defaults::INTERVAL_TOLERANCE)]
+    interval_tol: f64,
+    /// Intervals: evaluations of each condition's re-optimisation at each step (CMA-ES).
+    #[arg(long, default_value_t = defaults::PROFILE_BUDGET)]
+    profile_budget: usize,
     /// Stop after this many evaluations as if interrupted, saving the checkpoint (for tests).
     #[arg(long, hide = true)]
     stop_after: Option<usize>,
@@ -97,7 +109,29 @@ pub(crate) fn calibrate(a: &CalibrateArgs) -> anyhow::Result<()> {
         bar.set_message(format!("best {best:.4}"));
     })?;
     bar.finish_and_clear();
-    let report = cal.report(&options, &result)?;
+    let mut report = cal.report(&options, &result)?;
+    if !a.no_intervals && !result.interrupted {
+        eprintln!(
+            "intervals: {} shared parameter(s), each step re-optimising {} conditions' timings \
+             ({} evaluations each); --no-intervals skips them",
+            cal.shared.len(),
+            cal.conditions.len(),
+            a.profile_budget
+        );
+        let interval_options = IntervalOptions {
+            tolerance: a.interval_tol,
+            max_steps: 20,
+            inner_budget: a.profile_budget,
+            seed: a.seed,
+            threads: options.threads,
+        };
+        report.shared_intervals = Some(search::calibrate::shared_intervals(
+            &cal,
+            &result.best_x,
+            result.best_score,
+            &interval_options,
+        )?);
+    }
     let json = serde_json::to_string_pretty(&report)?;
     if let Some(path) = &a.out {
         write_output(path, json.as_bytes())?;
@@ -223,6 +257,17 @@ fn calibration_text(cal: &Calibration, r: &CalibrationReport, threads: usize) ->
             "  {:<44} {v:>12.5e}  in [{:e}, {:e}]{bound}",
             s.path, s.lo, s.hi
         );
+        if let Some(i) = r.shared_intervals.as_ref().and_then(|m| m.get(&s.path)) {
+            let [lo, hi] = i.timings_reoptimised;
+            let [flo, fhi] = i.others_fixed;
+            let _ = writeln!(
+                t,
+                "    within the tolerance: {}{lo:.4e} to {}{hi:.4e} with the timings \
+                 re-optimised, {flo:.4e} to {fhi:.4e} with all else held",
+                if i.open[0] { "≤ " } else { "" },
+                if i.open[1] { "≥ " } else { "" },
+            );
+        }
     }
     for c in &r.conditions {
         let _ = writeln!(

@@ -6,7 +6,9 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use squatjump::search::calibrate::{load_calibration, Calibration};
+use squatjump::search::calibrate::{
+    load_calibration, shared_intervals, Calibration, IntervalOptions, Scale,
+};
 use squatjump::search::{self, Goal, Method, ScoreTerm};
 
 use crate::common::{scratch, search_options, squatjump, stderr, stdout};
@@ -104,6 +106,7 @@ fn the_written_scenes_reproduce_the_calibration_per_condition() {
         "2",
         "--write",
         dir.to_str().unwrap(),
+        "--no-intervals",
         "--json",
     ]);
     let cal = load(&cal_file);
@@ -151,6 +154,7 @@ fn a_killed_calibration_resumes_to_the_uninterrupted_result() {
         "2",
         "--checkpoint-every-s",
         "0",
+        "--no-intervals",
         "--json",
     ];
     let whole = json(&args);
@@ -385,6 +389,49 @@ fn calibration_recovers_a_known_sole_from_synthetic_data() {
         assert!(err < 0.10, "{path}: {f} against the known {k}");
     }
     assert!(r.best_score < 0.5, "score {}", r.best_score);
+    // The intervals: with the timings held (none searched) both walks are of one function,
+    // in steps of 1/100 and 1/20 of the range. Each contains the best, each end scores within
+    // the tolerance, and the step past an end that is not at a bound leaves it.
+    let tolerance = 0.3;
+    let options = IntervalOptions {
+        tolerance,
+        max_steps: 20,
+        inner_budget: 8,
+        seed: 1,
+        threads: 2,
+    };
+    let intervals = shared_intervals(&synthetic, &r.best_x, r.best_score, &options).unwrap();
+    let vars = synthetic.variables();
+    let score_at = |i: usize, c: f64| {
+        let mut p = r.best_x.clone();
+        p[i] = c;
+        let scores: Vec<f64> = (0..3).map(|n| synthetic.condition_score(n, &p)).collect();
+        search::calibrate::combined_score(&scores)
+    };
+    for (i, s) in synthetic.shared.iter().enumerate() {
+        let iv = &intervals[&s.path];
+        println!("{}: {iv:?}", s.path);
+        let coordinate = |v: f64| match s.scale {
+            Scale::Linear => v,
+            Scale::Log => v.log10(),
+        };
+        let (lo, hi) = (vars[i].lo, vars[i].hi);
+        let b = coordinate(iv.best);
+        for (ends, step) in [(iv.others_fixed, 0.01), (iv.timings_reoptimised, 0.05)] {
+            let [e0, e1] = ends.map(coordinate);
+            assert!(e0 <= b && b <= e1, "{iv:?}");
+            for (end, sign) in [(e0, -1.0), (e1, 1.0)] {
+                assert!(score_at(i, end) <= r.best_score + tolerance, "{iv:?}");
+                let past = end + sign * step * (hi - lo);
+                if (lo..=hi).contains(&past) && (past - b).abs() < 20.0 * step * (hi - lo) {
+                    assert!(
+                        score_at(i, past) > r.best_score + tolerance,
+                        "{iv:?} at {past}"
+                    );
+                }
+            }
+        }
+    }
 }
 
 /// The full synthetic recovery: every condition's timings searched too (18 variables; about

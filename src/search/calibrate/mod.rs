@@ -16,8 +16,10 @@ use serde::{Deserialize, Serialize};
 use crate::error::{Error, Result};
 use crate::scene::{load_scene, value_at, with_values, Override, Scene};
 
+mod intervals;
 mod report;
 
+pub use intervals::{shared_intervals, IntervalOptions, SharedInterval};
 pub use report::{is_toe_off_term, CalibrationReport, ConditionReport, TermReport};
 
 use super::checkpoint::fingerprint_text;

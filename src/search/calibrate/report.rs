@@ -78,6 +78,10 @@ pub struct CalibrationReport {
     /// Name -> `"lower"` or `"upper"` for every variable (shared or a condition's) within 2 %
     /// of its range from that bound.
     pub variables_at_bounds: BTreeMap<String, &'static str>,
+    /// How well each shared parameter is known ([`super::shared_intervals`]); absent
+    /// without them.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub shared_intervals: Option<BTreeMap<String, super::SharedInterval>>,
     /// The conditions.
     pub conditions: Vec<ConditionReport>,
     /// Objective calls (candidates; each simulates every condition).
@@ -184,6 +188,7 @@ impl Calibration {
             variables_at_bounds: (vars.iter().zip(x))
                 .filter_map(|(v, &value)| v.near_bound(value).map(|b| (v.name.clone(), b)))
                 .collect(),
+            shared_intervals: None,
             conditions,
             evaluations: result.evaluations,
             rollouts: result.rollouts,
