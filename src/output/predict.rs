@@ -193,6 +193,13 @@ pub fn one_rep_max_text(scene: &Scene, r: &OneRepMaxReport) -> String {
         );
     }
     ceiling_lines(&mut o, &r.static_ceiling);
+    let mut failed: Vec<&Attempt> = r.failed.iter().collect();
+    failed.sort_by(|a, b| a.load_kg.total_cmp(&b.load_kg));
+    for a in failed {
+        if let Some(why) = &a.cannot_hold {
+            let _ = writeln!(o, "  note: {} kg was not searched: {why}", a.load_kg);
+        }
+    }
     for m in &r.messages {
         let _ = writeln!(o, "  note: {m}");
     }

@@ -180,6 +180,25 @@ fn point(
 ) -> Result<LoadPoint> {
     let sc = with_load(scene, load_kg);
     let vars = search::variables(&sc, &Goal::Optimize, false);
+    // A start posture the generators cannot hold under this load (a `Hold` start above full
+    // activation): no jump, unsearched.
+    if let Err(e) = Model::try_build(&sc) {
+        return Ok(LoadPoint {
+            load_kg,
+            jump_height_m: None,
+            timings: named(&vars, &search::current(&sc, &vars)),
+            limit_violations: Vec::new(),
+            outcome: Outcome::Fell,
+            note: Some(format!("the model cannot start under this load: {e}")),
+            in_fit: false,
+            best_score: search::FAILURE_SCORE,
+            seed: o.seed,
+            evaluations: 0,
+            rollouts: 0,
+            wall_s: 0.0,
+            interrupted: false,
+        });
+    }
     let res = search::search(&sc, &vars, &Goal::Optimize, o, &|n, _| progress(n))?;
     let best = search::apply(&sc, &vars, &res.best_x);
     let run = simulate(

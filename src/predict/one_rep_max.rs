@@ -74,6 +74,10 @@ pub struct Attempt {
     pub wall_s: f64,
     /// Whether the search stopped early (`stop_after`): resume it.
     pub interrupted: bool,
+    /// Why the load was not searched: the start posture cannot be held under it (a `Hold`
+    /// start above full activation). Absent when it was searched.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cannot_hold: Option<String>,
 }
 
 /// The result: `squatjump one-rep-max --json`.
@@ -118,19 +122,41 @@ pub struct OneRepMaxReport {
 }
 
 /// Searches the timings of one load and replays the best lift. The search starts from
-/// `start` (timings by name, s) where given, else from the scene's timings.
+/// `start` (timings by name, s) where given, else from the scene's timings. A load whose
+/// start posture cannot be held (with a `Hold` start, a level above full activation) fails
+/// unsearched, without a rollout: its `cannot_hold` says why.
 pub fn attempt(
     scene: &Scene,
     load_kg: f64,
     options: &OneRepMaxOptions,
     start: Option<&BTreeMap<String, f64>>,
     progress: &(dyn Fn(usize, f64) + Sync),
-) -> Result<(Attempt, RolloutResult)> {
+) -> Result<(Attempt, Option<RolloutResult>)> {
     check_load(load_kg)?;
     let mut sc = with_load(scene, load_kg);
     sc.search_bounds = options.bounds;
     let goal = Goal::Lift(options.standing);
     let vars = search::variables(&sc, &goal, false);
+    if let Err(e) = crate::model::Model::try_build(&sc) {
+        let a = Attempt {
+            load_kg,
+            lifted: false,
+            best_score: search::FAILURE_SCORE,
+            outcome: Outcome::Fell,
+            timings: named(&vars, &search::current(&sc, &vars)),
+            limit_violations: Vec::new(),
+            final_angles_rad: None,
+            final_time_s: None,
+            budget: 0,
+            evaluations: 0,
+            rollouts: 0,
+            seed: 0,
+            wall_s: 0.0,
+            interrupted: false,
+            cannot_hold: Some(e.to_string()),
+        };
+        return Ok((a, None));
+    }
     if let Some(start) = start {
         let here = search::current(&sc, &vars);
         let x: Vec<f64> = vars
@@ -148,7 +174,7 @@ pub fn attempt(
     )?;
     let res = search::search(&sc, &vars, &goal, &o, progress)?;
     let best = search::apply(&sc, &vars, &res.best_x);
-    let run = lift::simulate_lift(&best, options.standing);
+    let run = lift::simulate_lift(&best, options.standing)?;
     let last = run.record.last();
     Ok((
         Attempt {
@@ -166,8 +192,9 @@ pub fn attempt(
             seed: o.seed,
             wall_s: res.wall_s,
             interrupted: res.interrupted,
+            cannot_hold: None,
         },
-        run,
+        Some(run),
     ))
 }
 
@@ -276,10 +303,9 @@ impl Bracket<'_> {
             return Ok(None);
         }
         let ok = a.lifted;
-        if ok {
-            self.lifted.push((a, r));
-        } else {
-            self.failed.push(a);
+        match r {
+            Some(r) if ok => self.lifted.push((a, r)),
+            _ => self.failed.push(a),
         }
         Ok(Some(ok))
     }

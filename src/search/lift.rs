@@ -17,15 +17,16 @@ pub const FLIGHT_PENALTY: f64 = 100.0;
 pub const LIMIT_PENALTY: f64 = 50.0;
 
 /// The rollout of a lift: from the start posture until standing, a flight phase or the end
-/// time.
-pub fn simulate_lift(scene: &Scene, standing: Standing) -> RolloutResult {
-    simulate(
-        &Model::build(scene),
+/// time. An error for a scene whose model cannot be built: with a `Hold` start, a load whose
+/// start posture the generators cannot hold.
+pub fn simulate_lift(scene: &Scene, standing: Standing) -> crate::error::Result<RolloutResult> {
+    Ok(simulate(
+        &Model::try_build(scene)?,
         RolloutOptions {
             protocol: Protocol::Lift(standing),
             ..RolloutOptions::default()
         },
-    )
+    ))
 }
 
 /// The anatomical limits (docs/model.md §8.7) a lift breaks. Hip and knee count as over
@@ -87,7 +88,7 @@ pub fn score_result(result: &RolloutResult, standing: Standing) -> f64 {
 }
 
 /// Score of the lift of a scene (its activation timings as they are): [`score_result`] of
-/// [`simulate_lift`].
+/// [`simulate_lift`], [`FAILURE_SCORE`] for a scene that cannot be built.
 pub fn score(scene: &Scene, standing: Standing) -> f64 {
-    score_result(&simulate_lift(scene, standing), standing)
+    simulate_lift(scene, standing).map_or(FAILURE_SCORE, |r| score_result(&r, standing))
 }

@@ -236,3 +236,58 @@ fn the_one_rep_max_grows_with_strength_and_its_lift_stands_without_flight() {
     assert!(!heavier.lifted, "{heavier:?}");
     assert!(heavier.evaluations >= budget);
 }
+
+/// With a `Hold` start (the calibrated athlete), a load whose start posture the generators
+/// cannot hold fails unsearched, saying why, instead of stopping the 1RM; `loads` leaves such
+/// a load out of its fit the same way.
+#[test]
+fn a_load_the_start_cannot_hold_fails_unsearched() {
+    let scene = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/athlete/sj_50kg.ron");
+    let scene = scene.to_str().unwrap();
+    let o = crate::common::squatjump(&[
+        "one-rep-max",
+        scene,
+        "--budget",
+        "8",
+        "--start-kg",
+        "100",
+        "--max-kg",
+        "100",
+        "--threads",
+        "2",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", crate::common::stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&crate::common::stdout(&o)).unwrap();
+    let at_100 = (v["failed"].as_array().unwrap().iter())
+        .find(|a| a["load_kg"] == 100.0)
+        .expect("100 kg failed");
+    let why = at_100["cannot_hold"].as_str().expect("cannot_hold");
+    assert!(why.contains("cannot hold the start posture"), "{why}");
+    assert_eq!(at_100["evaluations"], 0);
+    // A load that was searched says nothing of the kind.
+    let searched = (v["failed"].as_array().unwrap().iter())
+        .find(|a| a["load_kg"] == 0.0)
+        .expect("0 kg tried");
+    assert!(searched.get("cannot_hold").is_none());
+    let o = crate::common::squatjump(&[
+        "loads",
+        scene,
+        "--budget",
+        "8",
+        "--loads",
+        "100",
+        "--threads",
+        "2",
+        "--no-intervals",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", crate::common::stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&crate::common::stdout(&o)).unwrap();
+    let p = &v["points"][0];
+    assert_eq!(p["in_fit"], false);
+    assert!(p["note"]
+        .as_str()
+        .unwrap()
+        .contains("cannot start under this load"));
+}
