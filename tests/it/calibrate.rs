@@ -210,68 +210,72 @@ fn a_bad_calibration_file_is_refused_by_name() {
         p
     };
     let scene = |s: &str| format!("(scene: {:?})", athlete.join(s).display().to_string());
-    let cases =
-        [
-            (
-                "unknown.ron",
-                format!(
-                    "(\n  conditions: [{}],\n  subject_file: \"s.ron\",\n  shard: 1,\n)",
-                    scene("sj_bw.ron")
-                ),
-                vec!["unknown.ron", "4:", "unknown field"],
+    // SJ+25kg on another gravity than SJbw's.
+    let other_gravity = format!(
+        "(scene: {:?})",
+        write(
+            "g.ron",
+            std::fs::read_to_string(athlete.join("sj_25kg.ron"))
+                .unwrap()
+                .replace("gravity_m_s2: 9.807", "gravity_m_s2: 9.81")
+                .replace(
+                    "File(\"subject.ron\")",
+                    &format!(
+                        "File({:?})",
+                        athlete.join("subject.ron").display().to_string()
+                    )
+                )
+        )
+        .display()
+        .to_string()
+    );
+    let cases = [
+        (
+            "unknown.ron",
+            format!(
+                "(\n  conditions: [{}],\n  subject_file: \"s.ron\",\n  shard: 1,\n)",
+                scene("sj_bw.ron")
             ),
-            (
-                "nopath.ron",
-                format!(
-                    "(conditions: [{}], shared: [(path: \"subject.foot_contact.stiff\", \
+            vec!["unknown.ron", "4:", "unknown field"],
+        ),
+        (
+            "nopath.ron",
+            format!(
+                "(conditions: [{}], shared: [(path: \"subject.foot_contact.stiff\", \
                  bounds: (1e5, 1e7))], subject_file: \"s.ron\")",
-                    scene("sj_bw.ron")
-                ),
-                vec!["nopath.ron", "shared[0].path", "no field `stiff`"],
+                scene("sj_bw.ron")
             ),
-            (
-                "bounds.ron",
-                format!(
-                    "(conditions: [{}], shared: [(path: \"subject.foot_contact.stiffness\", \
+            vec!["nopath.ron", "shared[0].path", "no field `stiff`"],
+        ),
+        (
+            "bounds.ron",
+            format!(
+                "(conditions: [{}], shared: [(path: \"subject.foot_contact.stiffness\", \
                  bounds: (1e7, 1e5), scale: Log)], subject_file: \"s.ron\")",
-                    scene("sj_bw.ron")
-                ),
-                vec!["bounds.ron", "shared[0].bounds", "lo < hi"],
+                scene("sj_bw.ron")
             ),
-            (
-                "outside.ron",
-                format!(
+            vec!["bounds.ron", "shared[0].bounds", "lo < hi"],
+        ),
+        (
+            "outside.ron",
+            format!(
                 "(conditions: [{}], shared: [(path: \"subject.foot_contact.dissipation_s_per_m\", \
                  bounds: (2.0, 3.0))], subject_file: \"s.ron\")",
                 scene("sj_bw.ron")
             ),
-                vec!["outside.ron", "shared[0].path", "outside the bounds"],
-            ),
-            (
-                "differ.ron",
-                format!(
+            vec!["outside.ron", "shared[0].path", "outside the bounds"],
+        ),
+        (
+            "differ.ron",
+            format!(
                 "(conditions: [{}, {}], shared: [(path: \"gravity_m_s2\", bounds: (9.0, 10.0))], \
                  subject_file: \"s.ron\")",
                 scene("sj_bw.ron"),
-                format!(
-                    "(scene: {:?})",
-                    write(
-                        "g.ron",
-                        std::fs::read_to_string(athlete.join("sj_25kg.ron"))
-                            .unwrap()
-                            .replace("gravity_m_s2: 9.807", "gravity_m_s2: 9.81")
-                            .replace("File(\"subject.ron\")", &format!(
-                                "File({:?})",
-                                athlete.join("subject.ron").display().to_string()
-                            ))
-                    )
-                    .display()
-                    .to_string()
-                )
+                other_gravity,
             ),
-                vec!["differ.ron", "differs between the conditions"],
-            ),
-        ];
+            vec!["differ.ron", "differs between the conditions"],
+        ),
+    ];
     for (name, text, want) in cases {
         let p = write(name, text);
         let o = squatjump(&["calibrate", "--calibration", p.to_str().unwrap()]);
