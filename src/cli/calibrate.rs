@@ -58,6 +58,11 @@ pub(crate) struct CalibrateArgs {
     /// this directory (each file atomically).
     #[arg(long, value_name = "DIR")]
     write: Option<PathBuf>,
+    /// Write a report directory: one folder per condition with its best run's plots, stick
+    /// figure and report.html (summary.json is its part of the result), and the convergence
+    /// curve; calibration.json beside them is the whole result.
+    #[arg(long, value_name = "DIR")]
+    report: Option<PathBuf>,
     /// Save the search state to this file (atomically, every --checkpoint-every-s).
     #[arg(long, value_name = "FILE")]
     checkpoint: Option<PathBuf>,
@@ -138,6 +143,9 @@ pub(crate) fn calibrate(a: &CalibrateArgs) -> anyhow::Result<()> {
     }
     if let Some(dir) = &a.write {
         write_calibrated(dir, &cal, &result.best_x, a)?;
+    }
+    if let Some(dir) = &a.report {
+        write_calibration_report(dir, &cal, &report, &result)?;
     }
     if a.json {
         outln!("{json}")?;
@@ -220,6 +228,71 @@ fn write_calibrated(
         let text = squatjump::scene::to_ron_with_subject_file(scene, &cal.subject_file)?;
         write_output(&dir.join(name), format!("{header}{text}\n").as_bytes())?;
     }
+    Ok(())
+}
+
+/// `--report DIR`: a report folder per condition, and the whole result beside them.
+fn write_calibration_report(
+    dir: &Path,
+    cal: &Calibration,
+    report: &CalibrationReport,
+    result: &search::SearchResult,
+) -> anyhow::Result<()> {
+    use squatjump::output::report::{write_report, Convergence, Report, ReportRun};
+    std::fs::create_dir_all(dir)
+        .map_err(|e| anyhow::anyhow!("--report {}: cannot create it: {e}", dir.display()))?;
+    let scenes = cal.scenes(&result.best_x)?;
+    let shared: Vec<String> = (report.shared.iter())
+        .map(|(k, v)| format!("{k} = {v:.5e}"))
+        .collect();
+    for ((c, scene), r) in cal.conditions.iter().zip(&scenes).zip(&report.conditions) {
+        let model =
+            squatjump::Model::try_build(scene).map_err(|e| super::exit::Internal(e.to_string()))?;
+        let run =
+            squatjump::rollout::simulate_with_poses(&model, squatjump::RolloutOptions::landing());
+        let measured = squatjump::scene::load_measured_grf(scene)?;
+        let mut notes = vec![
+            format!(
+                "calibration {} by {}, seed {}: {} candidates, RMS score {:.4}",
+                report.calibration, report.method, report.seed, report.evaluations, report.score
+            ),
+            format!(
+                "{}: score {:.4}, toe-off terms {:.4}",
+                r.name, r.score, r.toe_off_score
+            ),
+        ];
+        notes.extend(shared.iter().cloned());
+        notes.extend((r.variables.iter()).map(|(k, v)| format!("{k} = {:.1} ms", v * 1e3)));
+        let stem = c
+            .file
+            .file_stem()
+            .map_or_else(|| r.name.clone(), |s| s.to_string_lossy().into_owned());
+        write_report(
+            &dir.join(stem),
+            &Report {
+                title: format!("{} — calibrated athlete, best run", r.name),
+                notes,
+                runs: vec![ReportRun {
+                    label: "calibrated",
+                    scene,
+                    result: &run,
+                }],
+                measured_grf: measured.as_ref(),
+                summary_json: serde_json::to_value(r)?,
+                history: Some(Convergence {
+                    history: &result.history,
+                    evaluations: result.evaluations,
+                    score: "RMS of the conditions' scores, deg".into(),
+                }),
+                extra_charts: Vec::new(),
+                measured_heading: None,
+            },
+        )?;
+    }
+    write_output(
+        &dir.join("calibration.json"),
+        serde_json::to_string_pretty(report)?.as_bytes(),
+    )?;
     Ok(())
 }
 

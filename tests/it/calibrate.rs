@@ -89,7 +89,8 @@ fn a_calibration_is_the_same_on_one_and_two_threads() {
 }
 
 /// The scenes `--write` writes, all referring to one subject file, reproduce the
-/// calibration's per-condition scores to 1e-9, and the subject carries the shared values.
+/// calibration's per-condition scores to 1e-9, and the subject carries the shared values;
+/// `--report` writes a report per condition.
 #[test]
 fn the_written_scenes_reproduce_the_calibration_per_condition() {
     let dir = scratch("calibrate-write");
@@ -106,10 +107,27 @@ fn the_written_scenes_reproduce_the_calibration_per_condition() {
         "2",
         "--write",
         dir.to_str().unwrap(),
+        "--report",
+        dir.join("report").to_str().unwrap(),
         "--no-intervals",
         "--json",
     ]);
     let cal = load(&cal_file);
+    // The report: a folder per condition, its summary that condition's part of the result.
+    for (c, name) in ["sj_bw", "sj_25kg", "sj_50kg"].iter().enumerate() {
+        let folder = dir.join("report").join(name);
+        assert!(folder.join("report.html").is_file(), "{name}");
+        assert!(folder.join("convergence.svg").is_file(), "{name}");
+        let summary: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(folder.join("summary.json")).unwrap())
+                .unwrap();
+        assert_eq!(summary["score"], report["conditions"][c]["score"]);
+    }
+    let whole: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.join("report/calibration.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(whole["score"], report["score"]);
     for (c, cond) in cal.conditions.iter().enumerate() {
         let file = dir.join(cond.file.file_name().unwrap());
         let text = std::fs::read_to_string(&file).unwrap();
