@@ -45,6 +45,8 @@ impl Variant {
         let mut s = scene.clone();
         s.torque_model = TorqueModel::B;
         s.tendons = (self != Variant::B).then_some(tendons);
+        // Variant B has none: not the subject's either.
+        s.subject.tendons = None;
         s.activation.fall = (self == Variant::BTendonsFall).then_some(DEFAULT_FALL);
         s
     }

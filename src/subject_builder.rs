@@ -318,6 +318,7 @@ pub fn build(a: &Anthropometrics, template: &Subject, name: &str) -> Result<Subj
         },
         generators: template.generators.clone(),
         segment_radius_m: tidy(template.segment_radius_m * s),
+        tendons: template.tendons,
         foot_contact: template.foot_contact,
     };
     // The sole's heel and ball must stay exactly on the outline after rounding.

@@ -196,7 +196,7 @@ impl TorqueGenerators {
             scene.hold_s,
             initial,
         )
-        .with_tendons(scene.tendons.as_ref()))
+        .with_tendons(scene.tendons()))
     }
 
     /// With the scene's tendons (docs/model.md §18), if it has any.

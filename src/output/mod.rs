@@ -292,7 +292,7 @@ fn opt(v: Option<f64>, prec: usize) -> String {
 /// tendons", "B with tendons and falling activation").
 pub fn model_label(scene: &Scene) -> String {
     let mut label = format!("{:?}", scene.torque_model);
-    match (scene.tendons.is_some(), scene.activation.fall.is_some()) {
+    match (scene.tendons().is_some(), scene.activation.fall.is_some()) {
         (true, true) => label.push_str(" with tendons and falling activation"),
         (true, false) => label.push_str(" with tendons"),
         (false, true) => label.push_str(" with falling activation"),

@@ -383,8 +383,8 @@ pub struct SceneOf<S> {
     pub measured_grf: Option<String>,
     /// The athlete's measured values.
     pub targets: Targets,
-    /// A series elastic tendon per generator (docs/model.md §18); `None`: the generators act
-    /// at the joints directly.
+    /// A series elastic tendon per generator (docs/model.md §18), replacing the subject's;
+    /// `None`: the subject's tendons, if it has any ([`Scene::tendons`]).
     #[serde(default)]
     pub tendons: Option<Joints<Tendon>>,
     /// How the lab measured the athlete: with it, scores and reports compare the simulated
@@ -400,6 +400,12 @@ pub type SceneFile = SceneOf<SubjectSource>;
 pub type Scene = SceneOf<Subject>;
 
 impl Scene {
+    /// The tendons the generators act through: the scene's own, else the subject's (`None`:
+    /// none, the generators act at the joints).
+    pub fn tendons(&self) -> Option<&Joints<Tendon>> {
+        self.tendons.as_ref().or(self.subject.tendons.as_ref())
+    }
+
     /// The contact model in use.
     pub fn contact_model(&self) -> ContactModel {
         // Validation guarantees the key exists.

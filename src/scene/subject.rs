@@ -200,6 +200,11 @@ pub struct Subject {
     /// gets [`FootContact::default`], the values measured for heel pad and shoe.
     #[serde(default)]
     pub foot_contact: FootContact,
+    /// A series elastic tendon per generator (docs/model.md §18.1), the athlete's like his
+    /// sole; `None` (the default): the generators act at the joints directly. A scene's own
+    /// `tendons` replace these ([`crate::scene::Scene::tendons`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tendons: Option<Joints<crate::scene::Tendon>>,
 }
 
 /// The Hunt–Crossley contact of the sole on the plate (docs/model.md §3.7): at each contact

@@ -128,6 +128,9 @@ pub fn validate_scene(s: &Scene) -> std::result::Result<(), Invalid> {
     if let Some(t) = &s.tendons {
         validate_tendons(t)?;
     }
+    if let Some(t) = &s.subject.tendons {
+        validate_tendons(t).map_err(|(field, message)| (format!("subject.{field}"), message))?;
+    }
     if let Some(f) = &s.activation.fall {
         validate_fall(f)?;
     }

@@ -436,3 +436,60 @@ fn the_hold_snapshot_carries_the_tendons() {
     }
     assert_eq!(from_snap.toe_off, from_start.toe_off);
 }
+
+/// The tendons belong to the subject like the sole: tendons in the subject file run bit for
+/// bit as the same tendons in the scene; a scene's own tendons replace the subject's; and a
+/// subject file's impossible tendon is refused naming `subject.tendons`.
+#[test]
+fn tendons_in_the_subject_file_are_the_athletes() {
+    let dir = common::scratch("tendons-in-subject");
+    let base = scene("sj_bw.ron", &[]);
+    let mut subject = base.subject.clone();
+    subject.tendons = Some(DEFAULT_TENDONS);
+    let subject_file = dir.join("subject.ron");
+    std::fs::write(
+        &subject_file,
+        squatjump::scene::subject_to_ron(&subject).unwrap(),
+    )
+    .unwrap();
+    let from_subject = scene(
+        "sj_bw.ron",
+        &[squatjump::Override::Subject(subject_file.clone())],
+    );
+    assert_eq!(from_subject.tendons, None);
+    assert_eq!(from_subject.tendons(), Some(&DEFAULT_TENDONS));
+    let in_scene = with_tendons(base.clone(), DEFAULT_TENDONS);
+    let (a, b) = (to_toe_off(&from_subject), to_toe_off(&in_scene));
+    assert_eq!(a.record.len(), b.record.len());
+    for (x, y) in a.record.iter().zip(&b.record) {
+        assert_eq!(x.angle, y.angle);
+        assert_eq!(x.grf_y.to_bits(), y.grf_y.to_bits());
+    }
+    // The scene's own tendons win: stiff ones give the rollout without a tendon's lag.
+    let stiff = Joints {
+        hip: Tendon::stiff(1e7),
+        knee: Tendon::stiff(1e7),
+        ankle: Tendon::stiff(1e7),
+    };
+    let replaced = with_tendons(from_subject.clone(), stiff);
+    let c = to_toe_off(&replaced);
+    let d = to_toe_off(&with_tendons(base.clone(), stiff));
+    assert_eq!(
+        summarize(&c).jump_height_m.map(f64::to_bits),
+        summarize(&d).jump_height_m.map(f64::to_bits)
+    );
+    assert_ne!(summarize(&c).jump_height_m, summarize(&a).jump_height_m);
+    // An impossible tendon in the subject file is refused by its field.
+    let text = std::fs::read_to_string(&subject_file).unwrap();
+    let bad = text.replacen(
+        "stretch_at_max_isometric_rad: Some(",
+        "stretch_at_max_isometric_rad: Some(-",
+        1,
+    );
+    assert_ne!(bad, text, "the written subject names the stretch");
+    std::fs::write(&subject_file, bad).unwrap();
+    let o = squatjump(&["run", "sj_bw", "--subject", subject_file.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = common::stderr(&o);
+    assert!(err.contains("tendons"), "{err}");
+}
