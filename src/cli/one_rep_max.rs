@@ -47,6 +47,17 @@ pub(crate) struct OneRepMaxArgs {
     /// integration.end_s=...` overrides it too).
     #[arg(long, default_value_t = 3.0)]
     end_s: f64,
+    /// The posture mode: search the start posture (hip, knee, ankle) with the timings, within
+    /// a half squat (--knee-deg, --knee-tol-deg), its centre of mass over the foot, instead of
+    /// lifting from the scene's start posture.
+    #[arg(long)]
+    posture: bool,
+    /// Posture mode: the half squat's knee angle, deg.
+    #[arg(long, default_value_t = 90.0)]
+    knee_deg: f64,
+    /// Posture mode: how far the knee may be from --knee-deg, deg.
+    #[arg(long, default_value_t = 5.0)]
+    knee_tol_deg: f64,
     /// Write the per-step record of the heaviest lift to this CSV file (`-`: standard
     /// output).
     #[arg(long, value_name = "FILE")]
@@ -74,6 +85,14 @@ fn options(a: &OneRepMaxArgs) -> anyhow::Result<one_rep_max::OneRepMaxOptions> {
         "--load does not apply to `one-rep-max`: see --start-kg"
     );
     anyhow::ensure!(
+        a.knee_deg.is_finite()
+            && a.knee_tol_deg.is_finite()
+            && a.knee_tol_deg >= 0.0
+            && a.knee_deg - a.knee_tol_deg > 0.0
+            && a.knee_deg + a.knee_tol_deg < 180.0,
+        "--knee-deg and --knee-tol-deg: the knee's range must lie inside 0-180 deg"
+    );
+    anyhow::ensure!(
         a.angle_tol_deg >= 0.0 && a.height_tol_m >= 0.0,
         "--angle-tol-deg and --height-tol-m must be >= 0"
     );
@@ -89,6 +108,11 @@ fn options(a: &OneRepMaxArgs) -> anyhow::Result<one_rep_max::OneRepMaxOptions> {
         step_kg: a.step_kg,
         resolution_kg: a.resolution_kg,
         max_kg: a.max_kg,
+        posture: a.posture.then_some(search::HalfSquat {
+            knee_deg: a.knee_deg,
+            knee_tol_deg: a.knee_tol_deg,
+            ..search::HalfSquat::default()
+        }),
     })
 }
 

@@ -125,9 +125,14 @@ pub fn one_rep_max_text(scene: &Scene, r: &OneRepMaxReport) -> String {
     let mut o = String::new();
     let _ = writeln!(
         o,
-        "{} — one-repetition maximum from the start posture (docs/model.md §13), {} seed {}, \
+        "{} — one-repetition maximum from {} (docs/model.md §13), {} seed {}, \
          {:.1} s{}",
         scene.name,
+        if r.start_posture_deg.is_some() {
+            "a searched half-squat posture"
+        } else {
+            "the start posture"
+        },
         r.method,
         r.seed,
         r.wall_s,
@@ -179,9 +184,16 @@ pub fn one_rep_max_text(scene: &Scene, r: &OneRepMaxReport) -> String {
     if let Some(t) = &r.timings {
         let list: Vec<String> = t
             .iter()
+            .filter(|(k, _)| !k.ends_with("_rad"))
             .map(|(k, v)| format!("{k} {:.1} ms", v * 1e3))
             .collect();
         let _ = writeln!(o, "  timings: {}", list.join(", "));
+    }
+    if let Some([hip, knee, ankle]) = r.start_posture_deg {
+        let _ = writeln!(
+            o,
+            "  its start posture (searched): hip {hip:.1} deg, knee {knee:.1} deg, ankle {ankle:.1} deg"
+        );
     }
     if let Some(a) = r.final_angles_rad {
         let _ = writeln!(

@@ -39,6 +39,9 @@ pub struct OneRepMaxOptions {
     pub resolution_kg: f64,
     /// Heaviest load tried, kg.
     pub max_kg: f64,
+    /// The posture mode: the start posture is searched with the timings, within this half
+    /// squat ([`search::posture_variables`]); `None`: the scene's own start posture.
+    pub posture: Option<search::HalfSquat>,
 }
 
 /// One searched load.
@@ -106,6 +109,10 @@ pub struct OneRepMaxReport {
     /// [`ceiling::MAX_CEILING_KG`]). A reference: a lift may exceed it by changing posture
     /// or with momentum, and the search does not use it.
     pub static_ceiling_kg: Option<f64>,
+    /// The posture mode's best start posture (hip, knee, ankle), deg: the heaviest lift's.
+    /// Absent in the default mode. The ceiling and the standing rise are computed there.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub start_posture_deg: Option<[f64; 3]>,
     /// The static ceiling in full: the start posture's limiting joint and torques, and the
     /// lowest ceiling on the straight path in joint space to standing, with its posture.
     pub static_ceiling: LiftCeiling,
@@ -136,7 +143,10 @@ pub fn attempt(
     let mut sc = with_load(scene, load_kg);
     sc.search_bounds = options.bounds;
     let goal = Goal::Lift(options.standing);
-    let vars = search::variables(&sc, &goal, false);
+    let mut vars = search::variables(&sc, &goal, false);
+    if let Some(h) = &options.posture {
+        vars.extend(search::posture_variables(h));
+    }
     if let Err(e) = crate::model::Model::try_build(&sc) {
         let a = Attempt {
             load_kg,
@@ -242,15 +252,24 @@ pub fn run(
         .filter(|(a, _)| Some(a.load_kg) == lo)
         .max_by(|a, b| a.0.load_kg.total_cmp(&b.0.load_kg))
         .cloned();
-    let ceiling = ceiling::lift_ceiling(scene);
+    // The posture mode's ceiling and rise are those of the heaviest lift's own start.
+    let at = match (&o.posture, &best) {
+        (Some(_), Some((a, _))) => with_posture(scene, &a.timings),
+        _ => scene.clone(),
+    };
+    let ceiling = ceiling::lift_ceiling(&at);
     let report = OneRepMaxReport {
+        start_posture_deg: o.posture.and(best.as_ref()).map(|_| {
+            let p = at.start_posture;
+            [p.hip, p.knee, p.ankle].map(f64::to_degrees)
+        }),
         one_rep_max_kg: best.as_ref().map(|(a, _)| a.load_kg),
         timings: best.as_ref().map(|(a, _)| a.timings.clone()),
         final_angles_rad: best.as_ref().and_then(|(a, _)| a.final_angles_rad),
         failed_kg: hi,
         standing: o.standing,
         bounds: o.bounds,
-        standing_rise_m: standing_rise(&with_load(scene, o.start_kg)),
+        standing_rise_m: standing_rise(&with_load(&at, o.start_kg)),
         static_ceiling_kg: ceiling.start.ceiling_kg,
         static_ceiling: ceiling,
         method: o.search.method.name(),
@@ -262,6 +281,22 @@ pub fn run(
         failed,
     };
     Ok((report, best.map(|(_, r)| r)))
+}
+
+/// The scene with the start posture of a posture-mode attempt's variables (by name, rad).
+fn with_posture(scene: &Scene, values: &BTreeMap<String, f64>) -> Scene {
+    let mut s = scene.clone();
+    let p = &mut s.start_posture;
+    for (name, slot) in [
+        ("start_hip_rad", &mut p.hip),
+        ("start_knee_rad", &mut p.knee),
+        ("start_ankle_rad", &mut p.ankle),
+    ] {
+        if let Some(v) = values.get(name) {
+            *slot = *v;
+        }
+    }
+    s
 }
 
 /// The load bracket of [`run`]: the attempts so far, and the heaviest load lifted (`lo`) and

@@ -87,6 +87,19 @@ pub fn score_result(result: &RolloutResult, standing: Standing) -> f64 {
     }
 }
 
+/// Added to the score of a posture-mode start whose centre of mass lies outside the sole:
+/// more than any lift's score, so that every posture that can be held scores better.
+pub const POSTURE_PENALTY: f64 = 1000.0;
+
+/// The posture mode's constraint (docs/model.md §13): `None` when the start posture's system
+/// COM (body and barbell) lies horizontally between heel and ball, else [`POSTURE_PENALTY`]
+/// plus 10⁴ per metre outside (at most [`FAILURE_SCORE`]), so that the search is led back.
+pub fn posture_penalty(scene: &Scene) -> Option<f64> {
+    let x = crate::scene::rest::start_com(scene).x;
+    let outside = (-x).max(x - scene.subject.foot.sole_length_m);
+    (outside > 0.0).then(|| (POSTURE_PENALTY + 1e4 * outside).min(FAILURE_SCORE))
+}
+
 /// Score of the lift of a scene (its activation timings as they are): [`score_result`] of
 /// [`simulate_lift`], [`FAILURE_SCORE`] for a scene that cannot be built.
 pub fn score(scene: &Scene, standing: Standing) -> f64 {

@@ -30,4 +30,7 @@ pub use objective::{check_targets, match_score, score, term_values, FAILURE_SCOR
 pub use profile::{check_interval_budget, profile, Interval, ProfileOptions, ProfileResult};
 pub use report::{goal_name, goal_terms, interval_maps, named_values, ProfileReport, SearchReport};
 use variables::snap;
-pub use variables::{apply, current, foot_contact_variables, variables, Goal, Part, Variable};
+pub use variables::{
+    apply, current, foot_contact_variables, posture_variables, variables, Goal, HalfSquat, Part,
+    Variable,
+};

@@ -19,7 +19,14 @@ pub const FAILURE_SCORE: f64 = 1.0e4;
 /// anatomical-limit violation.
 pub fn score(scene: &Scene, vars: &[Variable], goal: &Goal, x: &[f64]) -> f64 {
     if let Goal::Lift(standing) = goal {
-        return lift::score(&apply(scene, vars, x), *standing);
+        let sc = apply(scene, vars, x);
+        // The posture mode's constraint: a start that can be held, its COM over the foot.
+        if vars.iter().any(|v| v.part.is_posture()) {
+            if let Some(p) = lift::posture_penalty(&sc) {
+                return p;
+            }
+        }
+        return lift::score(&sc, *standing);
     }
     let sc = apply(scene, vars, x);
     // A point the scene's validation refuses (a foot contact too soft to rest on) fails.

@@ -44,6 +44,12 @@ pub enum Part {
     Shared,
     /// A calibration's shared parameter searched as its base-10 logarithm.
     SharedLog10,
+    /// The start posture's hip angle, rad (the 1RM's posture mode, docs/model.md §13).
+    StartHip,
+    /// The start posture's knee angle, rad.
+    StartKnee,
+    /// The start posture's ankle angle, rad.
+    StartAnkle,
 }
 
 impl Part {
@@ -66,6 +72,11 @@ impl Part {
         matches!(self, Part::Shared | Part::SharedLog10)
     }
 
+    /// Whether the variable is a start posture angle (the 1RM's posture mode).
+    pub fn is_posture(self) -> bool {
+        matches!(self, Part::StartHip | Part::StartKnee | Part::StartAnkle)
+    }
+
     /// A value of the variable as outputs show it: (value, unit). Times in ms, a stiffness
     /// as itself (10^x, N/m^1.5 at the default exponent), levels and dissipation as they are.
     pub fn shown(self, x: f64) -> (f64, &'static str) {
@@ -75,6 +86,7 @@ impl Part {
             Part::FootDissipation => (x, " s/m"),
             Part::Shared => (x, ""),
             Part::SharedLog10 => (10f64.powf(x), ""),
+            Part::StartHip | Part::StartKnee | Part::StartAnkle => (x.to_degrees(), " deg"),
             Part::Ramp | Part::Onset | Part::FallRamp | Part::FallDelay => (x * 1e3, " ms"),
         }
     }
@@ -137,8 +149,11 @@ pub fn variables(scene: &Scene, goal: &Goal, initial_activation: bool) -> Vec<Va
             | Part::ToeStiffnessLog10
             | Part::FootDissipation
             | Part::Shared
-            | Part::SharedLog10 => {
-                unreachable!("foot contact and shared variables are made elsewhere")
+            | Part::SharedLog10
+            | Part::StartHip
+            | Part::StartKnee
+            | Part::StartAnkle => {
+                unreachable!("foot contact, shared and posture variables are made elsewhere")
             }
         };
         Variable {
@@ -209,6 +224,63 @@ pub fn foot_contact_variables(scene: &Scene) -> Vec<Variable> {
     .collect()
 }
 
+/// Where the 1RM's posture mode looks for its start (docs/model.md §13): a half squat, the
+/// knee within `knee_tol_deg` of `knee_deg`, the hip and the ankle within their ranges (deg).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct HalfSquat {
+    /// The knee angle of the half squat, deg (90).
+    pub knee_deg: f64,
+    /// How far the knee may be from it, deg (5).
+    pub knee_tol_deg: f64,
+    /// The hip angle's range, deg.
+    pub hip_deg: [f64; 2],
+    /// The ankle angle's range, deg.
+    pub ankle_deg: [f64; 2],
+}
+
+impl Default for HalfSquat {
+    /// Knee 90 ± 5 deg; hip 60–150 deg (trunk from well forward to nearly upright); ankle
+    /// −50 to 0 deg (shank from well forward to vertical).
+    fn default() -> Self {
+        HalfSquat {
+            knee_deg: 90.0,
+            knee_tol_deg: 5.0,
+            hip_deg: [60.0, 150.0],
+            ankle_deg: [-50.0, 0.0],
+        }
+    }
+}
+
+/// The start posture's variables of the 1RM's posture mode (rad, on a 0.001 rad grid).
+pub fn posture_variables(h: &HalfSquat) -> Vec<Variable> {
+    let rad = |[lo, hi]: [f64; 2]| [lo.to_radians(), hi.to_radians()];
+    [
+        ("start_hip_rad", Joint::Hip, Part::StartHip, rad(h.hip_deg)),
+        (
+            "start_knee_rad",
+            Joint::Knee,
+            Part::StartKnee,
+            rad([h.knee_deg - h.knee_tol_deg, h.knee_deg + h.knee_tol_deg]),
+        ),
+        (
+            "start_ankle_rad",
+            Joint::Ankle,
+            Part::StartAnkle,
+            rad(h.ankle_deg),
+        ),
+    ]
+    .into_iter()
+    .map(|(name, joint, part, [lo, hi])| Variable {
+        name: name.into(),
+        joint,
+        part,
+        lo,
+        hi,
+        resolution: 1e-3,
+    })
+    .collect()
+}
+
 /// The scene with the variables set to `x`.
 pub fn apply(scene: &Scene, vars: &[Variable], x: &[f64]) -> Scene {
     let mut s = scene.clone();
@@ -220,7 +292,14 @@ pub fn apply(scene: &Scene, vars: &[Variable], x: &[f64]) -> Scene {
             Part::FootDissipation => c.dissipation_s_per_m = value,
             _ => {}
         }
-        if v.part.is_foot_contact() || v.part.is_shared() {
+        let p = &mut s.start_posture;
+        match v.part {
+            Part::StartHip => p.hip = value,
+            Part::StartKnee => p.knee = value,
+            Part::StartAnkle => p.ankle = value,
+            _ => {}
+        }
+        if v.part.is_foot_contact() || v.part.is_shared() || v.part.is_posture() {
             continue;
         }
         let a = &mut s.activation;
@@ -249,7 +328,10 @@ pub fn apply(scene: &Scene, vars: &[Variable], x: &[f64]) -> Scene {
                 | Part::ToeStiffnessLog10
                 | Part::FootDissipation
                 | Part::Shared
-                | Part::SharedLog10,
+                | Part::SharedLog10
+                | Part::StartHip
+                | Part::StartKnee
+                | Part::StartAnkle,
                 _,
             ) => {}
         }
@@ -277,6 +359,9 @@ pub fn current(scene: &Scene, vars: &[Variable]) -> Vec<f64> {
                 (Part::FallLevel, Some(f)) => f.level,
                 (Part::FallRamp, Some(f)) => f.ramp_s,
                 (Part::FallDelay, Some(f)) => f.delay_s,
+                (Part::StartHip, _) => scene.start_posture.hip,
+                (Part::StartKnee, _) => scene.start_posture.knee,
+                (Part::StartAnkle, _) => scene.start_posture.ankle,
                 (Part::Shared | Part::SharedLog10, _) | (_, None) => f64::NAN,
             }
         })

@@ -477,14 +477,25 @@ fn synthetic_recovery_with_the_timings_searched() {
     println!("score {:.4}", r.best_score);
     let found = synthetic.shared_values(&r.best_x);
     let known = cal.shared_values(&truth);
+    let mut worst = 0.0f64;
     for ((path, f), (_, k)) in found.iter().zip(&known) {
         let err = (f - k).abs() / k.abs();
         println!(
             "{path}: found {f:.5e}, known {k:.5e} ({:.2} %)",
             100.0 * err
         );
-        assert!(err < 0.10, "{path}: {f} against the known {k}");
+        worst = worst.max(err);
     }
+    let scores: Vec<f64> = (0..3)
+        .map(|c| synthetic.condition_score(c, &truth))
+        .collect();
+    let at_truth = search::calibrate::combined_score(&scores);
+    println!("score at the known point {at_truth:.4}");
+    assert!(
+        worst < 0.10,
+        "a shared parameter is {:.1} % off",
+        100.0 * worst
+    );
 }
 
 /// The shipped athlete (`scenes/athlete/`, written by the calibration recorded in

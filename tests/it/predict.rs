@@ -135,6 +135,7 @@ fn lift_options(budget: usize) -> OneRepMaxOptions {
         step_kg: 10.0,
         resolution_kg: 1.0,
         max_kg: 400.0,
+        posture: None,
     }
 }
 
@@ -290,4 +291,56 @@ fn a_load_the_start_cannot_hold_fails_unsearched() {
         .as_str()
         .unwrap()
         .contains("cannot start under this load"));
+}
+
+/// The posture mode searches the start posture with the timings: its knee stays within the
+/// half squat's 90 ± 5 deg, its other angles within their ranges, and a start whose centre
+/// of mass leaves the sole scores worse than any lift (the constraint that it can be held).
+#[test]
+fn the_posture_mode_searches_a_half_squat_that_can_be_held() {
+    use squatjump::search::{lift, posture_variables, HalfSquat};
+    let base = scene("sj_50kg.ron", &[]);
+    let half = HalfSquat::default();
+    // A trunk laid far forward puts the COM past the ball: penalised, graded by the distance.
+    let mut forward = base.clone();
+    forward.start_posture.hip = 40f64.to_radians();
+    forward.start_posture.ankle = -50f64.to_radians();
+    let p = lift::posture_penalty(&forward).expect("the COM is off the sole");
+    assert!(
+        p >= lift::POSTURE_PENALTY && p <= squatjump::search::FAILURE_SCORE,
+        "{p}"
+    );
+    assert!(
+        lift::posture_penalty(&base).is_none(),
+        "SJ+50kg's own start is held"
+    );
+    let o = OneRepMaxOptions {
+        posture: Some(half),
+        ..lift_options(48)
+    };
+    let (a, _) = one_rep_max::attempt(&base, 60.0, &o, None, &|_, _| {}).unwrap();
+    let vars = posture_variables(&half);
+    for v in &vars {
+        let x = a.timings[&v.name];
+        assert!(
+            v.lo <= x && x <= v.hi,
+            "{}: {x} outside [{}, {}]",
+            v.name,
+            v.lo,
+            v.hi
+        );
+    }
+    let knee = a.timings["start_knee_rad"].to_degrees();
+    assert!((85.0..=95.0).contains(&knee), "knee {knee}");
+    // The best point of the search is a start that can be held.
+    let mut at = base.clone();
+    at.start_posture.hip = a.timings["start_hip_rad"];
+    at.start_posture.knee = a.timings["start_knee_rad"];
+    at.start_posture.ankle = a.timings["start_ankle_rad"];
+    assert!(
+        a.best_score < lift::POSTURE_PENALTY,
+        "score {}",
+        a.best_score
+    );
+    assert!(lift::posture_penalty(&at).is_none());
 }
