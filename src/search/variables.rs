@@ -145,16 +145,7 @@ pub fn variables(scene: &Scene, goal: &Goal, initial_activation: bool) -> Vec<Va
             Part::FallLevel => "fall_level",
             Part::FallRamp => "fall_ramp_s",
             Part::FallDelay => "fall_delay_s",
-            Part::FootStiffnessLog10
-            | Part::ToeStiffnessLog10
-            | Part::FootDissipation
-            | Part::Shared
-            | Part::SharedLog10
-            | Part::StartHip
-            | Part::StartKnee
-            | Part::StartAnkle => {
-                unreachable!("foot contact, shared and posture variables are made elsewhere")
-            }
+            other => unreachable!("{other:?} variables are made elsewhere"),
         };
         Variable {
             name: format!("{}_{suffix}", joint.name()),
@@ -321,19 +312,8 @@ pub fn apply(scene: &Scene, vars: &[Variable], x: &[f64]) -> Scene {
             (Part::FallRamp, Some(f)) => f.ramp_s = value,
             (Part::FallDelay, Some(f)) => f.delay_s = value,
             // A fall variable without a fall in the scene sets nothing ([`variables`] makes
-            // them only for a scene with one); the foot contact's are set above.
-            (_, None)
-            | (
-                Part::FootStiffnessLog10
-                | Part::ToeStiffnessLog10
-                | Part::FootDissipation
-                | Part::Shared
-                | Part::SharedLog10
-                | Part::StartHip
-                | Part::StartKnee
-                | Part::StartAnkle,
-                _,
-            ) => {}
+            // them only for a scene with one); the other parts are set above.
+            _ => {}
         }
     }
     s.activation.timing.hip.onset_s = s.activation.timing.hip.onset_s.max(0.0);
