@@ -458,8 +458,10 @@ fn calibration_recovers_a_known_sole_from_synthetic_data() {
 
 /// The full synthetic recovery: every condition's timings searched too (18 variables; about
 /// 6 minutes on 2 cores): `cargo test --release --test it synthetic_recovery -- --ignored`.
+/// It fails today: the search stops at an RMS of 0.79, the sole 51–239 % off, where the known
+/// point scores 0 (docs/results.md, "The calibrated athlete").
 #[test]
-#[ignore = "long: 6000 candidates of three rollouts; run with --ignored"]
+#[ignore = "long (6000 candidates of three rollouts), and failing: the search stops short"]
 fn synthetic_recovery_with_the_timings_searched() {
     let dir = scratch("calibrate-synthetic-full");
     let cal = load(&shipped_calibration());
