@@ -307,7 +307,7 @@ fn the_posture_mode_searches_a_half_squat_that_can_be_held() {
     forward.start_posture.ankle = -50f64.to_radians();
     let p = lift::posture_penalty(&forward).expect("the COM is off the sole");
     assert!(
-        p >= lift::POSTURE_PENALTY && p <= squatjump::search::FAILURE_SCORE,
+        (lift::POSTURE_PENALTY..=squatjump::search::FAILURE_SCORE).contains(&p),
         "{p}"
     );
     assert!(
