@@ -173,8 +173,7 @@ pub fn load_calibration(
         message,
     };
     let dir = crate::scene::scene_dir(file);
-    type Listed = (PathBuf, Option<Vec<ScoreTerm>>, bool);
-    let listed: Vec<Listed> = if scenes.is_empty() {
+    let listed: Vec<(PathBuf, Option<Vec<ScoreTerm>>, bool)> = if scenes.is_empty() {
         (raw.conditions.iter())
             .map(|c| (dir.join(&c.scene), c.score.clone(), c.search_timings))
             .collect()
@@ -187,6 +186,28 @@ pub fn load_calibration(
             "no condition to calibrate".into(),
         ));
     }
+    let conditions = load_conditions(listed, overrides, terms, &invalid)?;
+    let shared = check_shared(&raw.shared, &conditions, &invalid)?;
+    Ok(Calibration {
+        file: file.to_path_buf(),
+        conditions,
+        shared,
+        subject_file: raw.subject_file,
+    })
+}
+
+/// An error of the calibration file: its field and what is wrong.
+type Invalid<'a> = dyn Fn(String, String) -> Error + 'a;
+
+/// Loads the listed conditions (scene file, score terms, whether its timings are searched):
+/// each scene with the overrides, its terms checked against its targets, its own variables
+/// named `CONDITION.variable`; two conditions of one name are refused.
+fn load_conditions(
+    listed: Vec<(PathBuf, Option<Vec<ScoreTerm>>, bool)>,
+    overrides: &[Override],
+    terms: &[ScoreTerm],
+    invalid: &Invalid,
+) -> Result<Vec<Condition>> {
     let mut conditions = Vec::new();
     for (i, (path, score, search_timings)) in listed.into_iter().enumerate() {
         let scene = load_scene(&path, overrides)?;
@@ -229,8 +250,18 @@ pub fn load_calibration(
             ));
         }
     }
+    Ok(conditions)
+}
+
+/// Checks the shared parameters of the file against the conditions: finite bounds, positive
+/// for a `Log` one, each path named once and holding one value in every condition.
+fn check_shared(
+    raw: &[SharedFile],
+    conditions: &[Condition],
+    invalid: &Invalid,
+) -> Result<Vec<Shared>> {
     let mut shared = Vec::new();
-    for (i, s) in raw.shared.iter().enumerate() {
+    for (i, s) in raw.iter().enumerate() {
         let field = format!("shared[{i}]");
         let (lo, hi) = s.bounds;
         if !(lo.is_finite() && hi.is_finite() && lo < hi) {
@@ -245,13 +276,13 @@ pub fn load_calibration(
                 format!("a Log parameter needs positive bounds, got ({lo}, {hi})"),
             ));
         }
-        if raw.shared[..i].iter().any(|o| o.path == s.path) {
+        if raw[..i].iter().any(|o| o.path == s.path) {
             return Err(invalid(
                 format!("{field}.path"),
                 format!("`{}` is named twice", s.path),
             ));
         }
-        check_shared_path(&conditions, &s.path, (lo, hi))
+        check_shared_path(conditions, &s.path, (lo, hi))
             .map_err(|m| invalid(format!("{field}.path"), m))?;
         shared.push(Shared {
             path: s.path.clone(),
@@ -260,12 +291,7 @@ pub fn load_calibration(
             scale: s.scale,
         });
     }
-    Ok(Calibration {
-        file: file.to_path_buf(),
-        conditions,
-        shared,
-        subject_file: raw.subject_file,
-    })
+    Ok(shared)
 }
 
 /// Checks that a shared path names a number with the same value in every condition, inside
