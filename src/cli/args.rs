@@ -74,15 +74,21 @@ impl SceneArgs {
 /// A scene file, or a shipped scene by name, with overrides.
 pub(crate) fn load(scene: &Path, overrides: &[Override]) -> squatjump::Result<squatjump::Scene> {
     let sc = squatjump::load_scene(scene, overrides)?;
-    // What only the generators can tell: a `Hold` initial level above full activation.
-    squatjump::actuators::TorqueGenerators::for_scene(&sc).map_err(|(field, message)| {
+    check_generators(&sc, scene)?;
+    Ok(sc)
+}
+
+/// What only the generators can tell of a loaded scene (read from `path`): a `Hold` initial
+/// level above full activation.
+pub(crate) fn check_generators(sc: &squatjump::Scene, path: &Path) -> squatjump::Result<()> {
+    squatjump::actuators::TorqueGenerators::for_scene(sc).map_err(|(field, message)| {
         squatjump::Error::Invalid {
-            path: scene.to_path_buf(),
+            path: path.to_path_buf(),
             field,
             message,
         }
     })?;
-    Ok(sc)
+    Ok(())
 }
 
 /// Changes to the scene without editing it.

@@ -104,8 +104,7 @@ pub(crate) fn calibrate(a: &CalibrateArgs) -> anyhow::Result<()> {
         .collect::<anyhow::Result<Vec<_>>>()?;
     let cal = load_calibration(&a.calibration, &a.scenes, &a.changes.overrides(), &terms)?;
     for c in &cal.conditions {
-        // What only the generators can tell: a `Hold` initial level above full activation.
-        super::args::load(&c.file, &a.changes.overrides())?;
+        super::args::check_generators(&c.scene, &c.file)?;
     }
     let options = options(a)?;
     let bar = phase_progress("calibrate", a.budget as u64, "candidates");

@@ -254,7 +254,14 @@ pub fn run(
         .cloned();
     // The posture mode's ceiling and rise are those of the heaviest lift's own start.
     let at = match (&o.posture, &best) {
-        (Some(_), Some((a, _))) => with_posture(scene, &a.timings),
+        (Some(h), Some((a, _))) => {
+            let vars = search::posture_variables(h);
+            let here = search::current(scene, &vars);
+            let x: Vec<f64> = (vars.iter().zip(here))
+                .map(|(v, c)| a.timings.get(&v.name).copied().unwrap_or(c))
+                .collect();
+            search::apply(scene, &vars, &x)
+        }
         _ => scene.clone(),
     };
     let ceiling = ceiling::lift_ceiling(&at);
@@ -281,22 +288,6 @@ pub fn run(
         failed,
     };
     Ok((report, best.map(|(_, r)| r)))
-}
-
-/// The scene with the start posture of a posture-mode attempt's variables (by name, rad).
-fn with_posture(scene: &Scene, values: &BTreeMap<String, f64>) -> Scene {
-    let mut s = scene.clone();
-    let p = &mut s.start_posture;
-    for (name, slot) in [
-        ("start_hip_rad", &mut p.hip),
-        ("start_knee_rad", &mut p.knee),
-        ("start_ankle_rad", &mut p.ankle),
-    ] {
-        if let Some(v) = values.get(name) {
-            *slot = *v;
-        }
-    }
-    s
 }
 
 /// The load bracket of [`run`]: the attempts so far, and the heaviest load lifted (`lo`) and

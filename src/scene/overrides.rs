@@ -118,8 +118,8 @@ pub(super) fn set_path(scene: &mut Scene, expr: &str) -> Result<()> {
 /// The number at a dotted path into the scene (`subject.foot_contact.stiffness`), or why
 /// there is none: what a calibration's shared parameter starts from.
 pub fn value_at(scene: &Scene, path: &str) -> std::result::Result<f64, String> {
-    let root = serde_json::to_value(scene).map_err(|e| e.to_string())?;
-    let slot = json_slot(&root, path)?;
+    let mut root = serde_json::to_value(scene).map_err(|e| e.to_string())?;
+    let slot = json_slot_mut(&mut root, path)?;
     slot.as_f64()
         .ok_or_else(|| format!("`{path}` is not a number in the scene (it is {slot})"))
 }
@@ -131,12 +131,7 @@ pub fn with_values(scene: &Scene, values: &[(&str, f64)]) -> std::result::Result
     for (path, value) in values {
         let number = serde_json::Number::from_f64(*value)
             .ok_or_else(|| format!("`{path}`: {value} is not a finite number"))?;
-        let mut slot = &mut root;
-        for key in path.split('.') {
-            slot = slot
-                .get_mut(key)
-                .ok_or_else(|| format!("no field `{key}` on the path `{path}`"))?;
-        }
+        let slot = json_slot_mut(&mut root, path)?;
         if !slot.is_number() {
             return Err(format!(
                 "`{path}` is not a number in the scene (it is {slot})"
@@ -148,14 +143,14 @@ pub fn with_values(scene: &Scene, values: &[(&str, f64)]) -> std::result::Result
 }
 
 /// The value at a dotted path of a scene's JSON.
-fn json_slot<'v>(
-    root: &'v serde_json::Value,
+fn json_slot_mut<'v>(
+    root: &'v mut serde_json::Value,
     path: &str,
-) -> std::result::Result<&'v serde_json::Value, String> {
+) -> std::result::Result<&'v mut serde_json::Value, String> {
     let mut slot = root;
     for key in path.split('.') {
         slot = slot
-            .get(key)
+            .get_mut(key)
             .ok_or_else(|| format!("no field `{key}` on the path `{path}`"))?;
     }
     Ok(slot)

@@ -194,7 +194,7 @@ pub(super) fn drive(
         batch_scorer: problem.batch_scorer,
     };
     match &options.method {
-        Method::Grid { step, window } => grid(&ev, scene, vars, *step, *window)?,
+        Method::Grid { step, window } => grid(&ev, &problem.start, vars, *step, *window)?,
         Method::Annealing {
             t0,
             cooling,

@@ -1,20 +1,18 @@
 //! The exhaustive grid search.
 
 use crate::error::{Error, Result};
-use crate::scene::Scene;
 
 use super::evaluator::Evaluator;
-use super::{current, snap, Variable};
+use super::{snap, Variable};
 
 pub(super) fn grid_axes(
-    scene: &Scene,
+    here: &[f64],
     vars: &[Variable],
     step: u32,
     window: Option<u32>,
 ) -> Vec<Vec<f64>> {
-    let here = current(scene, vars);
     vars.iter()
-        .zip(here)
+        .zip(here.iter().copied())
         .map(|(v, c)| {
             let (lo, hi) = match window {
                 Some(w) => {
@@ -32,12 +30,12 @@ pub(super) fn grid_axes(
 
 pub(super) fn grid(
     ev: &Evaluator,
-    scene: &Scene,
+    here: &[f64],
     vars: &[Variable],
     step: u32,
     window: Option<u32>,
 ) -> Result<()> {
-    let axes = grid_axes(scene, vars, step, window);
+    let axes = grid_axes(here, vars, step, window);
     let total: usize = axes.iter().map(|a| a.len()).product();
     if total > ev.budget {
         return Err(Error::option(

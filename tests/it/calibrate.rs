@@ -427,8 +427,7 @@ fn calibration_recovers_a_known_sole_from_synthetic_data() {
     let score_at = |i: usize, c: f64| {
         let mut p = r.best_x.clone();
         p[i] = c;
-        let scores: Vec<f64> = (0..3).map(|n| synthetic.condition_score(n, &p)).collect();
-        search::calibrate::combined_score(&scores)
+        synthetic.point_score(&p)
     };
     for (i, s) in synthetic.shared.iter().enumerate() {
         let iv = &intervals[&s.path];
@@ -488,10 +487,7 @@ fn synthetic_recovery_with_the_timings_searched() {
         );
         worst = worst.max(err);
     }
-    let scores: Vec<f64> = (0..3)
-        .map(|c| synthetic.condition_score(c, &truth))
-        .collect();
-    let at_truth = search::calibrate::combined_score(&scores);
+    let at_truth = synthetic.point_score(&truth);
     println!("score at the known point {at_truth:.4}");
     assert!(
         worst < 0.10,

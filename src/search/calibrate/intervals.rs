@@ -76,14 +76,8 @@ pub fn shared_intervals(
                 let c = (x[i] + sign * k as f64 * step).clamp(lo, hi);
                 let mut p = x.to_vec();
                 p[i] = c;
-                let scores: Vec<f64> = pool.install(|| {
-                    (0..cal.conditions.len())
-                        .into_par_iter()
-                        .map(|n| cal.condition_score(n, &p))
-                        .collect()
-                });
-                rollouts += scores.len();
-                if combined_score(&scores) > limit {
+                rollouts += cal.conditions.len();
+                if pool.install(|| cal.point_score(&p)) > limit {
                     break;
                 }
                 fixed[d] = c;

@@ -389,16 +389,19 @@ impl Calibration {
     /// Condition `c`'s matching score at a point ([`FAILURE_SCORE`] where its scene is
     /// impossible or it does not jump).
     pub fn condition_score(&self, c: usize, x: &[f64]) -> f64 {
-        let cond = &self.conditions[c];
-        match with_values(&cond.scene, &self.shared_values(x)) {
-            Ok(sc) => score(
-                &sc,
-                &cond.vars,
-                &Goal::Match(cond.terms.clone()),
-                self.condition_point(c, x),
-            ),
-            Err(_) => FAILURE_SCORE,
-        }
+        let goal = Goal::Match(self.conditions[c].terms.clone());
+        self.condition_scene(c, x)
+            .map_or(FAILURE_SCORE, |sc| score(&sc, &[], &goal, &[]))
+    }
+
+    /// The calibration's score at a point: [`combined_score`] of every condition's, the
+    /// conditions scored in parallel (in the current rayon pool).
+    pub fn point_score(&self, x: &[f64]) -> f64 {
+        let scores: Vec<f64> = (0..self.conditions.len())
+            .into_par_iter()
+            .map(|c| self.condition_score(c, x))
+            .collect();
+        combined_score(&scores)
     }
 
     /// The fingerprint of a calibration search: its conditions, terms, shared parameters,

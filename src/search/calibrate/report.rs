@@ -11,7 +11,7 @@ use crate::error::{Error, Result};
 use crate::model::Model;
 use crate::rollout::{simulate_with_poses, RolloutOptions};
 use crate::scene::{Scene, ScoreTerm};
-use crate::search::{term_values, SearchOptions, SearchResult};
+use crate::search::{match_score, term_values, SearchOptions, SearchResult};
 
 /// Whether a score term is read at toe-off (an angle or a velocity), not off the push-off.
 pub fn is_toe_off_term(term: ScoreTerm) -> bool {
@@ -96,12 +96,6 @@ pub struct CalibrationReport {
     pub interrupted: bool,
 }
 
-/// The score over `terms` of a summary ([`crate::search::match_score`], with the scene's
-/// targets).
-fn score_over(scene: &Scene, terms: &[ScoreTerm], s: &RunSummary) -> f64 {
-    crate::search::match_score(scene, terms, s)
-}
-
 impl Calibration {
     /// The calibrated scenes at a point: each condition's scene with the shared parameters
     /// and its own variables set.
@@ -160,8 +154,8 @@ impl Calibration {
                 file: cond.file.display().to_string(),
                 score_terms: cond.terms.iter().map(|t| t.name()).collect(),
                 score: self.condition_score(c, x),
-                toe_off_score: score_over(&scene, &toe_off, &best_run),
-                toe_off_score_all_targets: score_over(&scene, &toe_off_all, &best_run),
+                toe_off_score: match_score(&scene, &toe_off, &best_run),
+                toe_off_score_all_targets: match_score(&scene, &toe_off_all, &best_run),
                 terms,
                 variables: (cond.vars.iter().zip(own))
                     .map(|(v, &value)| {
