@@ -131,15 +131,29 @@ fn parse_scene_with(
         field,
         message,
     })?;
+    apply_overrides_in_place(&mut scene, overrides)?;
+    Ok(scene)
+}
+
+/// A loaded scene with `overrides` applied, validated after each as when loading: the base
+/// stays as it was. Changes to a scene held in memory (the server's), with no file read
+/// unless an override names one ([`Override::Subject`]).
+pub fn apply_overrides(base: &Scene, overrides: &[Override]) -> Result<Scene> {
+    let mut scene = base.clone();
+    apply_overrides_in_place(&mut scene, overrides)?;
+    Ok(scene)
+}
+
+fn apply_overrides_in_place(scene: &mut Scene, overrides: &[Override]) -> Result<()> {
     // Validate after each override, so that an impossible value names the override that set it.
     for o in overrides {
-        apply_override(&mut scene, o)?;
-        validate_scene(&scene).map_err(|(field, message)| Error::Override {
+        apply_override(scene, o)?;
+        validate_scene(scene).map_err(|(field, message)| Error::Override {
             what: o.to_string(),
             message: format!("{field}: {message}"),
         })?;
     }
-    Ok(scene)
+    Ok(())
 }
 
 /// Reads and validates a subject file (errors name the file and the field).
@@ -188,7 +202,7 @@ pub fn load_scene(path: &Path, overrides: &[Override]) -> Result<Scene> {
 /// Merges, overrides and validates a shipped scene; its subject file is the shipped one.
 pub fn load_shipped(s: shipped::ShippedScene, overrides: &[Override]) -> Result<Scene> {
     parse_scene_with(&s.path(), s.text, overrides, &|_, rel| {
-        shipped::subject(rel).map(str::to_string).ok_or_else(|| {
+        s.subject(rel).map(str::to_string).ok_or_else(|| {
             std::io::Error::new(
                 std::io::ErrorKind::NotFound,
                 "no shipped subject file of that name",

@@ -5,6 +5,9 @@
 //! file of that path exists on disk: a path that exists on disk always wins. Errors name an
 //! embedded scene by its path in the repository, `scenes/sj_50kg.ron`, and its subject
 //! (`File("subject_athlete.ron")`) resolves to the embedded `scenes/subject_athlete.ron`.
+//!
+//! The calibrated athlete's scenes (`scenes/athlete/`, docs/model.md §20) are shipped too,
+//! found as `athlete/sj_bw` and so on; their subject is the embedded `scenes/athlete/subject.ron`.
 
 use std::path::{Path, PathBuf};
 
@@ -25,8 +28,24 @@ const SCENES: [(&str, &str); 4] = [
     ("sj_50kg.ron", include_str!("../../scenes/sj_50kg.ron")),
 ];
 
-/// The shipped subject files the shipped scenes refer to: (file name, RON text).
-const SUBJECTS: [(&str, &str); 2] = [
+/// The calibrated athlete's scenes: (path under `scenes/`, RON text).
+const ATHLETE_SCENES: [(&str, &str); 3] = [
+    (
+        "athlete/sj_bw.ron",
+        include_str!("../../scenes/athlete/sj_bw.ron"),
+    ),
+    (
+        "athlete/sj_25kg.ron",
+        include_str!("../../scenes/athlete/sj_25kg.ron"),
+    ),
+    (
+        "athlete/sj_50kg.ron",
+        include_str!("../../scenes/athlete/sj_50kg.ron"),
+    ),
+];
+
+/// The shipped subject files the shipped scenes refer to: (path under `scenes/`, RON text).
+const SUBJECTS: [(&str, &str); 3] = [
     (
         "subject_athlete.ron",
         include_str!("../../scenes/subject_athlete.ron"),
@@ -35,12 +54,16 @@ const SUBJECTS: [(&str, &str); 2] = [
         "subject_athlete_toe_deg.ron",
         include_str!("../../scenes/subject_athlete_toe_deg.ron"),
     ),
+    (
+        "athlete/subject.ron",
+        include_str!("../../scenes/athlete/subject.ron"),
+    ),
 ];
 
 /// A shipped scene: its name and RON text.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct ShippedScene {
-    /// The name, without `.ron` (`sj_bw`).
+    /// The name, without `.ron`: its path under `scenes/` (`sj_bw`, `athlete/sj_bw`).
     pub name: &'static str,
     /// The scene file's RON text.
     pub text: &'static str,
@@ -50,6 +73,15 @@ impl ShippedScene {
     /// The path that names it in errors: `scenes/NAME.ron`.
     pub fn path(&self) -> PathBuf {
         Path::new(DIR).join(format!("{}.ron", self.name))
+    }
+
+    /// The RON text of the shipped subject file `rel` (as the scene's `File(rel)` names it,
+    /// beside the scene).
+    pub fn subject(&self, rel: &str) -> Option<&'static str> {
+        match Path::new(self.name).parent().and_then(Path::to_str) {
+            Some(dir) if !dir.is_empty() => subject(&format!("{dir}/{rel}")),
+            _ => subject(rel),
+        }
     }
 }
 
@@ -66,21 +98,37 @@ pub fn scenes() -> impl Iterator<Item = ShippedScene> {
     })
 }
 
+/// The calibrated athlete's shipped scenes (`athlete/sj_bw`, `athlete/sj_25kg`,
+/// `athlete/sj_50kg`).
+pub fn athlete_scenes() -> impl Iterator<Item = ShippedScene> {
+    ATHLETE_SCENES.iter().map(|&(file, text)| ShippedScene {
+        name: stem(file),
+        text,
+    })
+}
+
+/// Every shipped scene: the published setups ([`scenes`]), then the calibrated athlete's
+/// ([`athlete_scenes`]).
+pub fn all_scenes() -> impl Iterator<Item = ShippedScene> {
+    scenes().chain(athlete_scenes())
+}
+
 fn stem(file: &'static str) -> &'static str {
     file.strip_suffix(".ron").unwrap_or(file)
 }
 
 /// The shipped scene a name refers to: `NAME`, `NAME.ron`, `scenes/NAME` or
-/// `scenes/NAME.ron`; `None` for any other path.
+/// `scenes/NAME.ron`, where NAME is `sj_bw` or `athlete/sj_bw` and so on; `None` for any
+/// other path.
 pub fn scene(name: &Path) -> Option<ShippedScene> {
     let rest = name.strip_prefix(DIR).unwrap_or(name);
-    let mut parts = rest.components();
-    let file = parts.next()?.as_os_str().to_str()?;
-    if parts.next().is_some() {
-        return None;
-    }
-    let wanted = file.strip_suffix(".ron").unwrap_or(file);
-    scenes().find(|s| s.name == wanted)
+    let parts: Vec<&str> = rest
+        .components()
+        .map(|c| c.as_os_str().to_str())
+        .collect::<Option<_>>()?;
+    let joined = parts.join("/");
+    let wanted = joined.strip_suffix(".ron").unwrap_or(&joined);
+    all_scenes().find(|s| s.name == wanted)
 }
 
 /// Whether a path is a bare name (one component, no folder): what a shipped scene's name
@@ -89,7 +137,8 @@ pub fn is_bare_name(path: &Path) -> bool {
     path.components().count() == 1 && path.parent().is_some_and(|p| p.as_os_str().is_empty())
 }
 
-/// The RON text of a shipped subject file by its file name (`subject_athlete.ron`).
+/// The RON text of a shipped subject file by its path under `scenes/`
+/// (`subject_athlete.ron`, `athlete/subject.ron`).
 pub fn subject(file: &str) -> Option<&'static str> {
     SUBJECTS
         .iter()
@@ -113,7 +162,13 @@ mod tests {
                 assert_eq!(scene(Path::new(&given)).map(|s| s.name), Some(name));
             }
         }
+        for s in athlete_scenes() {
+            let found = scene(&Path::new(DIR).join(format!("{}.ron", s.name)));
+            assert_eq!(found.map(|f| f.name), Some(s.name));
+            assert!(s.subject("subject.ron").is_some(), "{}", s.name);
+        }
         assert!(scene(Path::new("other/sj_bw.ron")).is_none());
+        assert!(scene(Path::new("athlete/sj_75kg")).is_none());
         assert!(scene(Path::new("sj_75kg")).is_none());
         assert!(is_bare_name(Path::new("sj_75kg.ron")));
         assert!(!is_bare_name(Path::new("x/sj_75kg.ron")));
