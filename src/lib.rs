@@ -81,6 +81,7 @@ pub mod predict;
 pub mod rollout;
 pub mod scene;
 pub mod search;
+pub mod serve;
 pub mod subject_builder;
 pub mod sweep;
 

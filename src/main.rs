@@ -25,6 +25,7 @@ fn run() -> anyhow::Result<()> {
         Command::Subject(a) => cli::fit::subject(&a),
         Command::Sweep(a) => cli::sweep::sweep(&a),
         Command::SweepMerge(a) => cli::sweep::sweep_merge(&a),
+        Command::Serve(a) => cli::serve::serve(&a),
     }
 }
 

@@ -9,7 +9,7 @@ use squatjump::scene::TorqueModel;
 use squatjump::{search, Override, StopAt};
 
 use super::{bench, calibrate, compare, compare_models, fit, loads, one_rep_max, profile, run};
-use super::{search as search_cli, sweep};
+use super::{search as search_cli, serve, sweep};
 
 #[derive(Parser)]
 #[command(
@@ -375,6 +375,10 @@ pub(crate) enum Command {
     SweepMerge(sweep::MergeArgs),
     /// Run one squat jump and print its summary.
     Run(run::RunArgs),
+    /// Serve a local page (127.0.0.1 only) on which changing a timing, the load or the
+    /// contact reruns the jump at once, with the stick figure, the GRF, the joint curves and
+    /// the summary beside the measured values; its JSON API is in docs/guide.md. Ctrl-C stops it.
+    Serve(serve::ServeArgs),
 }
 
 /// Whether an optional file flag is `-`, standard output.

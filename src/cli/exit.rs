@@ -25,7 +25,7 @@ pub(crate) fn error_line(e: &anyhow::Error) -> String {
 }
 
 /// The library's options and the flags that set them, where the names differ.
-const FLAGS: [(&str, &str); 14] = [
+const FLAGS: [(&str, &str); 16] = [
     ("per_variable", "--sa-per-variable"),
     ("cycles", "--sa-cycles"),
     ("lookahead", "--sa-lookahead"),
@@ -40,6 +40,8 @@ const FLAGS: [(&str, &str); 14] = [
     ("population", "--population"),
     ("loads", "--loads"),
     ("plot", "--plot"),
+    ("port", "--port"),
+    ("workers", "--workers"),
 ];
 
 /// The command-line flag of a library option (the option itself if no flag sets it).

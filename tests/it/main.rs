@@ -31,5 +31,7 @@ mod repository;
 mod robustness;
 mod scenes;
 mod search;
+mod serve;
+mod serve_browser;
 mod sweep;
 mod tendons;

@@ -368,7 +368,7 @@ fn compare_overlays_the_settings_and_searches_plot_their_convergence() {
 // ---- headless Chromium ----
 
 /// Chromium, or `None` outside CI (in CI, where `CI` is set, a missing Chromium fails).
-fn chromium() -> Option<PathBuf> {
+pub(super) fn chromium() -> Option<PathBuf> {
     let found = std::env::var_os("CHROMIUM")
         .map(PathBuf::from)
         .into_iter()
