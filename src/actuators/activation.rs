@@ -1,6 +1,6 @@
 //! Activation of a torque generator over time (docs/model.md §7, §18): the quintic rise from
-//! the initial level to full activation and, as an option, the quintic fall to a lower level
-//! after it.
+//! the initial level to the ramp's plateau (full activation unless the ramp says less) and,
+//! as an option, the quintic fall to a lower level after it.
 
 use crate::scene::{FallRamp, Ramp};
 
@@ -11,10 +11,10 @@ pub fn quintic(z: f64) -> f64 {
 }
 
 /// Activation of one generator at time `t_clock` on its own clock (docs/model.md §7): from
-/// the initial level `a0` (the ramp's, `Hold` resolved) up to 1 over `ramp_s`, starting at
-/// `onset_s`.
+/// the initial level `a0` (the ramp's, `Hold` resolved) to the ramp's plateau (1 unless the
+/// ramp says less) over `ramp_s`, starting at `onset_s`.
 pub fn activation(r: &Ramp, a0: f64, t_clock: f64) -> f64 {
-    a0 + (1.0 - a0) * quintic((t_clock - r.onset_s) / r.ramp_s)
+    a0 + (r.plateau - a0) * quintic((t_clock - r.onset_s) / r.ramp_s)
 }
 
 /// Time on the activation clock at which the fall of docs/model.md §18 starts, s: `delay_s`
@@ -24,10 +24,10 @@ pub fn fall_start(r: &Ramp, fall: &FallRamp) -> f64 {
 }
 
 /// Activation with a fall (docs/model.md §18): the rise of [`activation`], then, from
-/// [`fall_start`], the same quintic down from 1 to `fall.level` over `fall.ramp_s`.
+/// [`fall_start`], the same quintic down from the plateau to `fall.level` over `fall.ramp_s`.
 pub fn activation_with_fall(r: &Ramp, a0: f64, fall: &FallRamp, t_clock: f64) -> f64 {
     let down = quintic((t_clock - fall_start(r, fall)) / fall.ramp_s);
-    activation(r, a0, t_clock) - (1.0 - fall.level) * down
+    activation(r, a0, t_clock) - (r.plateau - fall.level) * down
 }
 
 #[cfg(test)]
@@ -67,6 +67,7 @@ mod tests {
             ramp_s: 0.1,
             onset_s: 0.02,
             initial: Initial::Level(0.2),
+            plateau: 1.0,
         };
         close(activation(&r, A0, 0.0), 0.2, 0.0);
         close(activation(&r, A0, 0.02), 0.2, 1e-15);
@@ -76,12 +77,41 @@ mod tests {
     }
 
     #[test]
+    fn a_submaximal_ramp_rises_to_its_plateau_and_falls_from_it() {
+        let r = Ramp {
+            ramp_s: 0.1,
+            onset_s: 0.0,
+            initial: Initial::Level(0.1),
+            plateau: 0.6,
+        };
+        close(activation(&r, 0.1, 0.0), 0.1, 0.0);
+        close(activation(&r, 0.1, 0.05), 0.1 + 0.5 * 0.5, 1e-12);
+        close(activation(&r, 0.1, 0.1), 0.6, 1e-12);
+        close(activation(&r, 0.1, 9.0), 0.6, 0.0);
+        // A start above the plateau ramps down to it.
+        close(activation(&r, 0.9, 0.1), 0.6, 1e-12);
+        let f = FallRamp {
+            level: 0.2,
+            ramp_s: 0.05,
+            delay_s: 0.0,
+        };
+        close(activation_with_fall(&r, 0.1, &f, 0.1), 0.6, 1e-12);
+        close(
+            activation_with_fall(&r, 0.1, &f, 0.125),
+            0.6 - 0.4 * 0.5,
+            1e-12,
+        );
+        close(activation_with_fall(&r, 0.1, &f, 1.0), 0.2, 1e-12);
+    }
+
+    #[test]
     fn fall_starts_after_full_activation_and_ends_at_its_level() {
         const A0: f64 = 0.0;
         let r = Ramp {
             ramp_s: 0.1,
             onset_s: 0.02,
             initial: Initial::Level(0.0),
+            plateau: 1.0,
         };
         let f = FallRamp {
             level: 0.3,

@@ -58,6 +58,13 @@ pub(crate) struct OneRepMaxArgs {
     /// Posture mode: how far the knee may be from --knee-deg, deg.
     #[arg(long, default_value_t = 5.0)]
     knee_tol_deg: f64,
+    /// Submaximal lifts: search each joint's activation plateau (the level its ramp rises
+    /// to) with the timings, from --plateau-min to full activation.
+    #[arg(long)]
+    submaximal: bool,
+    /// Submaximal lifts: the lowest plateau searched (0 < LEVEL <= 1).
+    #[arg(long, default_value_t = 0.3, value_name = "LEVEL")]
+    plateau_min: f64,
     /// Write the per-step record of the heaviest lift to this CSV file (`-`: standard
     /// output).
     #[arg(long, value_name = "FILE")]
@@ -93,6 +100,11 @@ fn options(a: &OneRepMaxArgs) -> anyhow::Result<one_rep_max::OneRepMaxOptions> {
         "--knee-deg and --knee-tol-deg: the knee's range must lie inside 0-180 deg"
     );
     anyhow::ensure!(
+        a.plateau_min > 0.0 && a.plateau_min <= 1.0,
+        "--plateau-min: the lowest plateau must lie in (0, 1], got {}",
+        a.plateau_min
+    );
+    anyhow::ensure!(
         a.angle_tol_deg >= 0.0 && a.height_tol_m >= 0.0,
         "--angle-tol-deg and --height-tol-m must be >= 0"
     );
@@ -113,6 +125,7 @@ fn options(a: &OneRepMaxArgs) -> anyhow::Result<one_rep_max::OneRepMaxOptions> {
             knee_tol_deg: a.knee_tol_deg,
             ..search::HalfSquat::default()
         }),
+        submaximal: a.submaximal.then_some(a.plateau_min),
     })
 }
 

@@ -42,6 +42,10 @@ pub struct OneRepMaxOptions {
     /// The posture mode: the start posture is searched with the timings, within this half
     /// squat ([`search::posture_variables`]); `None`: the scene's own start posture.
     pub posture: Option<search::HalfSquat>,
+    /// Submaximal lifts: each joint's activation plateau is searched with the timings, from
+    /// this lowest level to full ([`search::plateau_variables`]); `None`: every ramp rises
+    /// to the scene's plateau (full activation unless the scene says less).
+    pub submaximal: Option<f64>,
 }
 
 /// One searched load.
@@ -146,6 +150,9 @@ pub fn attempt(
     let mut vars = search::variables(&sc, &goal, false);
     if let Some(h) = &options.posture {
         vars.extend(search::posture_variables(h));
+    }
+    if let Some(lowest) = options.submaximal {
+        vars.extend(search::plateau_variables(lowest));
     }
     if let Err(e) = crate::model::Model::try_build(&sc) {
         let a = Attempt {

@@ -41,6 +41,22 @@ pub struct Ramp {
     /// Initial activation level a0: a level from 0 to 1, or `Hold`, the level at which the
     /// generator holds the start posture (docs/model.md §7).
     pub initial: Initial,
+    /// The level the ramp rises to, in (0, 1]: 1 (the default, not written) is a maximal
+    /// effort; below 1 a submaximal one, as a heavy lift's knee and ankle may be
+    /// (docs/model.md §7, §13).
+    #[serde(
+        default = "full_activation",
+        skip_serializing_if = "is_full_activation"
+    )]
+    pub plateau: f64,
+}
+
+fn full_activation() -> f64 {
+    1.0
+}
+
+fn is_full_activation(level: &f64) -> bool {
+    *level == 1.0
 }
 
 /// A generator's initial activation level (docs/model.md §7): a number from 0 to 1, or

@@ -321,6 +321,14 @@ fn posture_and_timing(s: &Scene) -> std::result::Result<(), Invalid> {
         if let Some(a) = r.initial.level() {
             in_range(&format!("activation.timing.{n}.initial"), a, 0.0, 1.0)?;
         }
+        let plateau = format!("activation.timing.{n}.plateau");
+        in_range(&plateau, r.plateau, 0.0, 1.0)?;
+        if r.plateau <= 0.0 {
+            return Err((
+                plateau,
+                "must be above 0 (a generator that never activates)".into(),
+            ));
+        }
     }
     in_range("hold_s", s.hold_s, 0.0, 10.0)?;
     Ok(())

@@ -31,6 +31,6 @@ pub use profile::{check_interval_budget, profile, Interval, ProfileOptions, Prof
 pub use report::{goal_name, goal_terms, interval_maps, named_values, ProfileReport, SearchReport};
 use variables::snap;
 pub use variables::{
-    apply, current, foot_contact_variables, posture_variables, variables, Goal, HalfSquat, Part,
-    Variable,
+    apply, current, foot_contact_variables, plateau_variables, posture_variables, variables, Goal,
+    HalfSquat, Part, Variable,
 };

@@ -27,6 +27,8 @@ pub enum Part {
     Onset,
     /// Initial activation a0.
     Initial,
+    /// The level the ramp rises to (a submaximal lift's plateau, docs/model.md §13).
+    Plateau,
     /// End level a_end of the activation's fall (docs/model.md §18).
     FallLevel,
     /// Duration r_down of the activation's fall, s.
@@ -55,7 +57,7 @@ pub enum Part {
 impl Part {
     /// Whether the variable is an activation level (no unit) rather than a time (s).
     pub fn is_level(self) -> bool {
-        matches!(self, Part::Initial | Part::FallLevel)
+        matches!(self, Part::Initial | Part::Plateau | Part::FallLevel)
     }
 
     /// Whether the variable is one of the foot contact's parameters (not a joint's).
@@ -81,7 +83,7 @@ impl Part {
     /// as itself (10^x, N/m^1.5 at the default exponent), levels and dissipation as they are.
     pub fn shown(self, x: f64) -> (f64, &'static str) {
         match self {
-            Part::Initial | Part::FallLevel => (x, ""),
+            Part::Initial | Part::Plateau | Part::FallLevel => (x, ""),
             Part::FootStiffnessLog10 | Part::ToeStiffnessLog10 => (10f64.powf(x), " N/m^n"),
             Part::FootDissipation => (x, " s/m"),
             Part::Shared => (x, ""),
@@ -272,6 +274,21 @@ pub fn posture_variables(h: &HalfSquat) -> Vec<Variable> {
     .collect()
 }
 
+/// The plateaus of a submaximal lift (docs/model.md §13): each joint's level, searched
+/// between `lowest` and full activation (on a 0.001 grid).
+pub fn plateau_variables(lowest: f64) -> Vec<Variable> {
+    Joint::ALL
+        .map(|joint| Variable {
+            name: format!("{}_plateau", joint.name()),
+            joint,
+            part: Part::Plateau,
+            lo: lowest,
+            hi: 1.0,
+            resolution: 1e-3,
+        })
+        .to_vec()
+}
+
 /// The scene with the variables set to `x`.
 pub fn apply(scene: &Scene, vars: &[Variable], x: &[f64]) -> Scene {
     let mut s = scene.clone();
@@ -308,6 +325,7 @@ pub fn apply(scene: &Scene, vars: &[Variable], x: &[f64]) -> Scene {
             (Part::Ramp, _) => t.ramp_s = value,
             (Part::Onset, _) => t.onset_s = value,
             (Part::Initial, _) => t.initial = Initial::Level(value),
+            (Part::Plateau, _) => t.plateau = value,
             (Part::FallLevel, Some(f)) => f.level = value,
             (Part::FallRamp, Some(f)) => f.ramp_s = value,
             (Part::FallDelay, Some(f)) => f.delay_s = value,
@@ -336,6 +354,7 @@ pub fn current(scene: &Scene, vars: &[Variable]) -> Vec<f64> {
                 (Part::Ramp, _) => t.ramp_s,
                 (Part::Onset, _) => t.onset_s,
                 (Part::Initial, _) => t.initial.level().unwrap_or(*hold.get(v.joint)),
+                (Part::Plateau, _) => t.plateau,
                 (Part::FallLevel, Some(f)) => f.level,
                 (Part::FallRamp, Some(f)) => f.ramp_s,
                 (Part::FallDelay, Some(f)) => f.delay_s,

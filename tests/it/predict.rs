@@ -136,6 +136,7 @@ fn lift_options(budget: usize) -> OneRepMaxOptions {
         resolution_kg: 1.0,
         max_kg: 400.0,
         posture: None,
+        submaximal: None,
     }
 }
 
@@ -343,4 +344,54 @@ fn the_posture_mode_searches_a_half_squat_that_can_be_held() {
         a.best_score
     );
     assert!(lift::posture_penalty(&at).is_none());
+}
+
+#[test]
+fn a_submaximal_lift_searches_each_joint_s_plateau_and_its_activations_stay_under_it() {
+    use squatjump::search::plateau_variables;
+    let base = scene("sj_50kg.ron", &[]);
+    let o = OneRepMaxOptions {
+        submaximal: Some(0.3),
+        ..lift_options(48)
+    };
+    let (a, best) = one_rep_max::attempt(&base, 60.0, &o, None, &|_, _| {}).unwrap();
+    let mut at = base.clone();
+    for v in plateau_variables(0.3) {
+        let x = a.timings[&v.name];
+        assert!((0.3..=1.0).contains(&x), "{}: {x}", v.name);
+    }
+    at.activation.timing.hip.plateau = a.timings["hip_plateau"];
+    at.activation.timing.knee.plateau = a.timings["knee_plateau"];
+    at.activation.timing.ankle.plateau = a.timings["ankle_plateau"];
+    let plateaus = [
+        at.activation.timing.hip.plateau,
+        at.activation.timing.knee.plateau,
+        at.activation.timing.ankle.plateau,
+    ];
+    let best = best.expect("the best lift's rollout");
+    // The source's start begins at 0: every activation rises to its plateau and never past it.
+    let top: Vec<f64> = (0..3)
+        .map(|j| best.record.iter().map(|s| s.act[j]).fold(0.0, f64::max))
+        .collect();
+    for j in 0..3 {
+        assert!(
+            top[j] <= plateaus[j] + 1e-12,
+            "joint {j}: {} over {}",
+            top[j],
+            plateaus[j]
+        );
+    }
+    // An impossible plateau is refused by name.
+    for bad in ["0.0", "1.5", "-0.2"] {
+        let set = format!("activation.timing.knee.plateau={bad}");
+        let e = squatjump::scene::apply_overrides(&base, &common::sets(&[&set])).unwrap_err();
+        assert!(
+            e.to_string().contains("activation.timing.knee.plateau"),
+            "{e}"
+        );
+    }
+    // A plateau of 1 is the default ramp, bit for bit.
+    let mut full = base.clone();
+    full.activation.timing.knee.plateau = 1.0;
+    assert_eq!(common::run(&full).record, common::run(&base).record);
 }
