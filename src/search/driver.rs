@@ -84,6 +84,9 @@ pub struct SearchOptions {
     pub resume: Option<Checkpoint>,
     /// Stop (as if interrupted) after this many evaluations, saving the checkpoint.
     pub stop_after: Option<usize>,
+    /// Stop (as if interrupted) at the next batch once this flag is set: a caller's cancel
+    /// (the `serve` page's).
+    pub cancel: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
 }
 
 /// The outcome of a search.
@@ -185,6 +188,7 @@ pub(super) fn drive(
         }),
         budget: options.budget,
         stop_after: options.stop_after,
+        cancel: options.cancel.clone(),
         checkpoint: options.checkpoint.clone(),
         fingerprint: fp,
         last_save: std::sync::Mutex::new(Instant::now()),

@@ -94,6 +94,7 @@ pub(super) struct Evaluator<'a> {
     pub(super) state: std::sync::Mutex<EvalState>,
     pub(super) budget: usize,
     pub(super) stop_after: Option<usize>,
+    pub(super) cancel: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
     pub(super) checkpoint: Option<(PathBuf, f64)>,
     pub(super) fingerprint: String,
     pub(super) last_save: std::sync::Mutex<Instant>,
@@ -170,6 +171,11 @@ impl Evaluator<'_> {
     /// `stop_after`) are cut before any is evaluated, so the same points are evaluated
     /// whatever the thread count.
     pub(super) fn batch(&self, xs: &[Vec<f64>]) -> std::result::Result<Vec<f64>, Stop> {
+        if self.cancelled() {
+            self.interrupted
+                .store(true, std::sync::atomic::Ordering::Relaxed);
+            return Err(Stop);
+        }
         let limit = self
             .stop_after
             .unwrap_or(usize::MAX)
@@ -333,8 +339,15 @@ impl Evaluator<'_> {
         }
     }
 
+    /// Whether the caller's cancel flag is set.
+    fn cancelled(&self) -> bool {
+        self.cancel
+            .as_ref()
+            .is_some_and(|c| c.load(std::sync::atomic::Ordering::Relaxed))
+    }
+
     pub(super) fn is_interrupted(&self) -> bool {
-        self.interrupted.load(std::sync::atomic::Ordering::Relaxed)
+        self.interrupted.load(std::sync::atomic::Ordering::Relaxed) || self.cancelled()
     }
 
     pub(super) fn done(&self) -> bool {

@@ -12,6 +12,7 @@ use crate::scene::{self, Override, Scene};
 use crate::Model;
 
 use super::catalogue::{controls, Catalogue, ServedScene};
+use super::jobs::{JobKind, Jobs};
 
 /// Bounds on what one request may ask for.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -116,7 +117,12 @@ pub struct RunRequest {
     /// Where the rollout stops (default: at landing, as `squatjump run`).
     #[serde(default)]
     pub until: Until,
+    /// The evaluations of a search (`/api/match`, `/api/optimize` only; default 300).
+    pub budget: Option<usize>,
 }
+
+/// A search's evaluations when the request names none.
+pub const DEFAULT_BUDGET: usize = 300;
 
 /// Where a request's rollout stops.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize)]
@@ -146,6 +152,7 @@ enum Product {
     Json,
     Csv,
     Scene,
+    Search(JobKind),
 }
 
 /// The server's state: the scenes, their controls, the limits and the address requests must
@@ -155,6 +162,7 @@ pub struct Api {
     limits: Limits,
     port: u16,
     scenes_json: serde_json::Value,
+    jobs: Jobs,
 }
 
 impl Api {
@@ -173,6 +181,7 @@ impl Api {
             limits,
             port,
             scenes_json,
+            jobs: Jobs::default(),
         }
     }
 
@@ -228,6 +237,8 @@ impl Api {
             "/api/json" => Some(Product::Json),
             "/api/csv" => Some(Product::Csv),
             "/api/scene" => Some(Product::Scene),
+            "/api/match" => Some(Product::Search(JobKind::Match)),
+            "/api/optimize" => Some(Product::Search(JobKind::Optimize)),
             _ => None,
         };
         match (req.method, path, product) {
@@ -239,8 +250,17 @@ impl Api {
             }
             ("GET" | "HEAD", "/page.css", _) => Response::ok("text/css; charset=utf-8", PAGE_CSS),
             ("GET" | "HEAD", "/api/scenes", _) => Response::json(&self.scenes_json),
+            ("GET" | "HEAD", "/api/job", _) => Response::json(&self.jobs.status()),
+            ("POST", "/api/job/cancel", _) => {
+                Response::json(&serde_json::json!({ "cancelled": self.jobs.cancel() }))
+            }
             ("POST", _, Some(p)) => self.post(p, req.body),
-            (_, "/" | "/index.html" | "/page.js" | "/page.css" | "/api/scenes", _)
+            (
+                _,
+                "/" | "/index.html" | "/page.js" | "/page.css" | "/api/scenes" | "/api/job"
+                | "/api/job/cancel",
+                _,
+            )
             | (_, _, Some(_)) => {
                 Response::error(405, format!("{} is not allowed on {path}", req.method))
             }
@@ -255,11 +275,16 @@ impl Api {
                 return Response::error(400, format!("the request body is not a run request: {e}"))
             }
         };
+        let is_search = matches!(product, Product::Search(_));
+        if request.budget.is_some() && !is_search {
+            return Response::error(400, "budget applies to /api/match and /api/optimize only");
+        }
         let prepared = match self.prepare(&request) {
             Ok(p) => p,
             Err(e) => return Response::error(400, e),
         };
         match product {
+            Product::Search(kind) => self.start_search(kind, &prepared, request.budget),
             Product::Scene => match scene::to_ron(&prepared.scene) {
                 Ok(text) => Response {
                     filename: Some(file_name(&prepared.served.name, "ron")),
@@ -268,6 +293,28 @@ impl Api {
                 Err(e) => Response::error(500, e),
             },
             _ => self.run(product, &prepared),
+        }
+    }
+
+    /// Starts a search of the prepared scene: 202 with its job number.
+    fn start_search(&self, kind: JobKind, p: &Prepared<'_>, budget: Option<usize>) -> Response {
+        let paths: Vec<String> = controls(p.served)
+            .groups
+            .iter()
+            .flat_map(|g| &g.inputs)
+            .filter(|i| i.path != "load" && i.path != "dt")
+            .map(|i| i.path.clone())
+            .collect();
+        let budget = budget.unwrap_or(DEFAULT_BUDGET);
+        match self
+            .jobs
+            .start(kind, &p.served.name, p.scene.clone(), budget, paths)
+        {
+            Ok(v) => Response {
+                status: 202,
+                ..Response::json(&v)
+            },
+            Err((status, message)) => Response::error(status, message),
         }
     }
 

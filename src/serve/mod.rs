@@ -1,10 +1,12 @@
 //! `squatjump serve`: a local page on which changing a timing, the load or the contact reruns
 //! the jump at once. It listens on 127.0.0.1 only, serves one page whose assets are in the
 //! binary, and answers a small JSON API (`api`) from a fixed pool of worker threads, so
-//! that the work in flight is bounded; it stops between requests when asked to.
+//! that the work in flight is bounded, with at most one search beside them (`jobs`); it
+//! stops between requests when asked to.
 
 pub mod api;
 pub mod catalogue;
+pub mod jobs;
 
 use std::io::Read;
 use std::net::SocketAddr;

@@ -89,6 +89,7 @@ fn search_options(
         checkpoint: None,
         resume: None,
         stop_after: None,
+        cancel: None,
     };
     if let Some(c) = checkpoint {
         o.checkpoint = Some((c.path.clone(), c.every_s));

@@ -29,6 +29,7 @@ fn options(budget: usize, threads: usize) -> SearchOptions {
         checkpoint: None,
         resume: None,
         stop_after: None,
+        cancel: None,
     }
 }
 

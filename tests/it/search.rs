@@ -70,6 +70,7 @@ fn options(method: Method, budget: usize, threads: usize) -> SearchOptions {
         checkpoint: None,
         resume: None,
         stop_after: None,
+        cancel: None,
     }
 }
 

@@ -466,3 +466,84 @@ fn a_port_in_use_is_an_error_naming_it() {
         "{e}"
     );
 }
+
+/// Polls `GET /api/job` until the search is no longer running (60 s at most).
+fn finished_job(port: u16) -> serde_json::Value {
+    let start = Instant::now();
+    loop {
+        let j = get(port, "/api/job").json();
+        if j["state"] != "running" {
+            return j;
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "the search did not end: {j}"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}
+
+#[test]
+fn a_search_started_from_the_page_is_the_cli_s_and_can_be_cancelled() {
+    let s = Served::start(root(), &[]);
+    let p = s.port;
+    assert_eq!(get(p, "/api/job").json()["state"], "none");
+    let a = post(p, "/api/match", r#"{"budget": 48}"#);
+    assert_eq!(a.status, 202, "{}", a.text());
+    let done = finished_job(p);
+    assert_eq!(done["state"], "done", "{done}");
+    let cli: serde_json::Value = serde_json::from_str(&stdout(&squatjump(&[
+        "match",
+        "sj_bw",
+        "--budget",
+        "48",
+        "--seed",
+        "1",
+        "--threads",
+        "1",
+        "--no-intervals",
+        "--json",
+    ])))
+    .unwrap();
+    assert_eq!(
+        done["best_score"], cli["best_score"],
+        "the page's match is the CLI's"
+    );
+    assert_eq!(done["evaluations"], 48);
+    // Its best timings, run, are the CLI's best run.
+    let sets: Vec<String> = done["values"]
+        .as_object()
+        .unwrap()
+        .iter()
+        .map(|(k, v)| format!("{k}={v}"))
+        .collect();
+    assert_eq!(sets.len(), 6, "{sets:?}");
+    let run = post(
+        p,
+        "/api/run",
+        &serde_json::json!({ "set": sets }).to_string(),
+    )
+    .json();
+    assert_eq!(run["jump_height_m"], cli["best_run"]["jump_height_m"]);
+    // One search at a time; a cancel stops it with its best so far.
+    assert_eq!(post(p, "/api/optimize", r#"{"budget": 20000}"#).status, 202);
+    assert_eq!(post(p, "/api/match", r#"{"budget": 10}"#).status, 409);
+    let c = request(
+        p,
+        "POST",
+        "/api/job/cancel",
+        &format!("127.0.0.1:{p}"),
+        &[],
+        b"",
+    );
+    assert_eq!(c.json()["cancelled"], true);
+    let cancelled = finished_job(p);
+    assert_eq!(cancelled["state"], "cancelled", "{cancelled}");
+    assert!(cancelled["evaluations"].as_u64().unwrap() < 20_000);
+    assert!(cancelled["values"]
+        .as_object()
+        .is_some_and(|v| v.len() == 6));
+    // Bad budgets.
+    assert_eq!(post(p, "/api/match", r#"{"budget": 0}"#).status, 400);
+    assert_eq!(post(p, "/api/run", r#"{"budget": 10}"#).status, 400);
+}

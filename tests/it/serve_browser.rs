@@ -316,6 +316,29 @@ fn the_page_reruns_the_jump_when_a_timing_is_typed_in_headless_chromium() {
     ));
     assert_eq!(foreign, serde_json::json!([]));
     assert_eq!(page.eval("document.getElementById('error').hidden"), true);
+    // A search from the page: its best timings land in the inputs and are run.
+    let runs = page
+        .eval("Number(document.body.dataset.runs)")
+        .as_u64()
+        .unwrap();
+    page.eval("document.getElementById('budget').value = '24', document.getElementById('match').click(), true");
+    page.wait_for(&format!(
+        "document.body.dataset.search === 'done' && Number(document.body.dataset.runs) >= {} && document.body.dataset.until === 'landing'",
+        runs + 2
+    ));
+    let status = page.eval("document.getElementById('search-status').textContent");
+    assert!(
+        status
+            .as_str()
+            .unwrap()
+            .starts_with("match: done, 24 of 24"),
+        "{status}"
+    );
+    assert_ne!(
+        page.eval(&format!("{input}.value")),
+        "20",
+        "the search's ankle onset replaced the typed one"
+    );
     // A screenshot that is not blank: many colours, a fair share of non-background pixels.
     let shot = page.call(
         "Page.captureScreenshot",

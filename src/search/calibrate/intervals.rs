@@ -151,6 +151,7 @@ fn reoptimise(
                 checkpoint: None,
                 resume: None,
                 stop_after: None,
+                cancel: None,
             };
             let goal = Goal::Match(cond.terms.clone());
             let r = search(&scene, &cond.vars, &goal, &search_options, &|_, _| {})?;

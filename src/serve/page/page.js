@@ -111,6 +111,48 @@
     }).catch(function (e) { showError(e.message); });
   }
 
+  // ---- searches -------------------------------------------------------------------------
+  // Starts `match` or `optimize` on the server from what is on screen, follows its progress
+  // and, when it ends (or is cancelled), puts its best timings into the inputs and reruns.
+  function startSearch(kind) {
+    var body = requestBody();
+    body.budget = Number($("budget").value);
+    post("/api/" + kind, body).then(function () {
+      $("cancel").disabled = false;
+      $("match").disabled = $("optimize").disabled = true;
+      pollSearch();
+    }).catch(function (e) { showError(e.message); });
+  }
+  function pollSearch() {
+    fetch("/api/job").then(function (r) { return r.json(); }).then(function (j) {
+      $("search-progress").max = j.budget || 1;
+      $("search-progress").value = j.evaluations || 0;
+      var best = j.best_score === null || j.best_score === undefined ? "–" : j.best_score.toFixed(3);
+      $("search-status").textContent = j.kind + ": " + j.state + ", " + (j.evaluations || 0) + " of " + j.budget + " evaluations, best score " + best;
+      document.body.dataset.search = j.state;
+      if (j.state === "running") { setTimeout(pollSearch, 250); return; }
+      $("cancel").disabled = true;
+      $("match").disabled = $("optimize").disabled = false;
+      if (j.state === "failed") { showError(j.error); return; }
+      if (j.values && j.scene === state.controls.name) { applyValues(j.values); rerun(); }
+    }).catch(function (e) { showError("cannot follow the search: " + e.message); });
+  }
+  function applyValues(values) {
+    Object.keys(values).forEach(function (path) {
+      if (!(path in state.values)) { return; }
+      state.values[path] = values[path];
+      document.querySelectorAll('input[data-path="' + path + '"]').forEach(function (el) {
+        var i = inputOf(path);
+        el.value = String(+(values[path] * i.scale).toPrecision(6));
+      });
+    });
+  }
+  function inputOf(path) {
+    var found = null;
+    state.controls.groups.forEach(function (g) { g.inputs.forEach(function (i) { if (i.path === path) { found = i; } }); });
+    return found;
+  }
+
   // ---- inputs ---------------------------------------------------------------------------
   function inputRow(i, values, onChange) {
     var row = document.createElement("div");
@@ -424,6 +466,9 @@
   $("step-back").addEventListener("click", function () { setFrame(state.frame - 1); });
   $("step-fwd").addEventListener("click", function () { setFrame(state.frame + 1); });
   $("scrub").addEventListener("input", function () { setFrame(Number($("scrub").value)); });
+  $("match").addEventListener("click", function () { startSearch("match"); });
+  $("optimize").addEventListener("click", function () { startSearch("optimize"); });
+  $("cancel").addEventListener("click", function () { post("/api/job/cancel", {}).catch(function (e) { showError(e.message); }); });
   $("dl-ron").addEventListener("click", function () { download("/api/scene", "scene.ron"); });
   $("dl-csv").addEventListener("click", function () { download("/api/csv", "record.csv"); });
   $("dl-json").addEventListener("click", function () { download("/api/json", "summary.json"); });
