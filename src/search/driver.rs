@@ -223,10 +223,14 @@ pub(super) fn drive(
     ev.save()?;
     let discarded = ev.discarded();
     let st = ev.lock();
-    let (best_x, best_score) = st
-        .best
-        .clone()
-        .ok_or_else(|| Error::option("budget", "the search evaluated nothing (a budget of 0?)"))?;
+    let (best_x, best_score) = st.best.clone().ok_or_else(|| {
+        let why = if ev.is_interrupted() {
+            "the search was cancelled or stopped before it evaluated anything"
+        } else {
+            "the search evaluated nothing (a budget of 0?)"
+        };
+        Error::option("budget", why)
+    })?;
     Ok(SearchResult {
         best_x,
         best_score,

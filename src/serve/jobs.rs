@@ -123,6 +123,18 @@ impl Jobs {
                         .into(),
                 )
             });
+            // A search cancelled before its first evaluation has no best point: cancelled, with
+            // no values, rather than failed.
+            let result = match result {
+                Err(_) if job.cancel.load(Ordering::Relaxed) => Ok(Outcome {
+                    values: BTreeMap::new(),
+                    best_score: f64::NAN,
+                    evaluations: 0,
+                    interrupted: true,
+                    wall_s: 0.0,
+                }),
+                other => other,
+            };
             if let Ok(mut o) = job.outcome.lock() {
                 *o = Some(result);
             }
@@ -166,7 +178,7 @@ impl Jobs {
             Some(Ok(o)) => serde_json::json!({
                 "state": if o.interrupted { "cancelled" } else { "done" },
                 "values": o.values,
-                "best_score": o.best_score,
+                "best_score": o.best_score.is_finite().then_some(o.best_score),
                 "evaluations": o.evaluations,
                 "wall_s": o.wall_s,
             }),

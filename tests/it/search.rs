@@ -429,3 +429,49 @@ fn search_scores_are_those_of_single_rollouts_from_the_start() {
         "the grid on one and two threads"
     );
 }
+
+#[test]
+fn a_cancelled_search_stops_at_its_next_batch_with_its_best_so_far() {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    use std::sync::Arc;
+    let (sc, vars) = target_scene();
+    for method in [
+        Method::Cmaes {
+            population: Some(8),
+            sigma: 0.3,
+        },
+        common::annealing(10, 0.5, 0.1),
+    ] {
+        let name = method.name();
+        // Cancelled before it starts: nothing is evaluated (the error says so), or only the
+        // annealing chain's start, which it scores before its first batch.
+        let flag = Arc::new(AtomicBool::new(true));
+        let o = SearchOptions {
+            cancel: Some(Arc::clone(&flag)),
+            ..options(method.clone(), 400, 2)
+        };
+        let goal = Goal::Match(TERMS.to_vec());
+        match search::search(&sc, &vars, &goal, &o, &|_, _| {}) {
+            Err(e) => assert!(e.to_string().contains("cancelled"), "{name}: {e}"),
+            Ok(r) => assert!(r.interrupted && r.evaluations <= 1, "{name}: {r:?}"),
+        }
+        // Cancelled from its progress after the first improvement: it stops soon after,
+        // short of its budget, with the best point it had.
+        flag.store(false, Ordering::Relaxed);
+        let r = search::search(&sc, &vars, &goal, &o, &|_, _| {
+            flag.store(true, Ordering::Relaxed)
+        })
+        .unwrap();
+        assert!(r.interrupted, "{name}");
+        assert!(
+            r.evaluations > 0 && r.evaluations < 400,
+            "{name}: {}",
+            r.evaluations
+        );
+        let at_best = search::score(&sc, &vars, &goal, &r.best_x);
+        assert_eq!(
+            at_best, r.best_score,
+            "{name}: the best point scores its best score"
+        );
+    }
+}

@@ -362,4 +362,18 @@ fn the_page_reruns_the_jump_when_a_timing_is_typed_in_headless_chromium() {
         pixels.len()
     );
     assert!(colours.len() > 50, "{} colours", colours.len());
+    // An impossible value typed in: the server's refusal shows on the page in the CLI's words.
+    page.eval(&format!("{input}.focus(), true"));
+    for kind in ["keyDown", "keyUp"] {
+        page.call(
+            "Input.dispatchKeyEvent",
+            serde_json::json!({ "type": kind, "modifiers": 2, "key": "a", "code": "KeyA", "windowsVirtualKeyCode": 65, "commands": ["selectAll"] }),
+        );
+    }
+    page.call("Input.insertText", serde_json::json!({ "text": "-5" }));
+    page.wait_for("!document.getElementById('error').hidden");
+    let shown = page.eval("document.getElementById('error').textContent");
+    let cli = squatjump(&["run", "sj_bw", "--set", "activation.timing.ankle.onset_s=-0.005"]);
+    assert_eq!(cli.status.code(), Some(2));
+    assert_eq!(shown.as_str().unwrap(), String::from_utf8_lossy(&cli.stderr).trim());
 }
