@@ -189,7 +189,10 @@ pub fn attempt(
         load_kg,
         options.search.threads,
     )?;
-    let res = search::search(&sc, &vars, &goal, &o, progress)?;
+    let res = match options.submaximal {
+        Some(_) => submaximal_search(&mut sc, &vars, &goal, &o, progress)?,
+        None => search::search(&sc, &vars, &goal, &o, progress)?,
+    };
     let best = search::apply(&sc, &vars, &res.best_x);
     let run = lift::simulate_lift(&best, options.standing)?;
     let last = run.record.last();
@@ -213,6 +216,62 @@ pub fn attempt(
         },
         Some(run),
     ))
+}
+
+/// A submaximal lift's search in two stages (docs/model.md §13): the maximal lift first
+/// (the plateaus held at the scene's, half the budget, no checkpoint: it is rerun alike on a
+/// resume), then every variable from its best point with the rest of the budget. The better
+/// of the two is the result, its evaluations the sum; `sc` becomes the second stage's start.
+fn submaximal_search(
+    sc: &mut Scene,
+    vars: &[search::Variable],
+    goal: &Goal,
+    o: &search::SearchOptions,
+    progress: &(dyn Fn(usize, f64) + Sync),
+) -> Result<search::SearchResult> {
+    let maximal: Vec<search::Variable> = vars
+        .iter()
+        .filter(|v| v.part != search::Part::Plateau)
+        .cloned()
+        .collect();
+    let first_budget = o.budget / 2;
+    let first = search::search(
+        sc,
+        &maximal,
+        goal,
+        &search::SearchOptions {
+            budget: first_budget,
+            checkpoint: None,
+            resume: None,
+            ..o.clone()
+        },
+        progress,
+    )?;
+    *sc = search::apply(sc, &maximal, &first.best_x);
+    let second = search::search(
+        sc,
+        vars,
+        goal,
+        &search::SearchOptions {
+            budget: o.budget - first_budget,
+            ..o.clone()
+        },
+        &|n, best| progress(first_budget + n, best.min(first.best_score)),
+    )?;
+    let mut res = if first.best_score < second.best_score {
+        search::SearchResult {
+            best_x: search::current(sc, vars),
+            best_score: first.best_score,
+            ..second.clone()
+        }
+    } else {
+        second.clone()
+    };
+    res.evaluations = first.evaluations + second.evaluations;
+    res.rollouts = first.rollouts + second.rollouts;
+    res.wall_s = first.wall_s + second.wall_s;
+    res.interrupted = first.interrupted || second.interrupted;
+    Ok(res)
 }
 
 /// Brackets and bisects the load. Each load's search starts from the best timings found so

@@ -382,6 +382,16 @@ fn a_submaximal_lift_searches_each_joint_s_plateau_and_its_activations_stay_unde
             plateaus[j]
         );
     }
+    // The search starts from the maximal lift of half its budget, so it is never worse.
+    let (maximal, _) =
+        one_rep_max::attempt(&base, 60.0, &lift_options(24), None, &|_, _| {}).unwrap();
+    assert!(
+        a.best_score <= maximal.best_score,
+        "submaximal {} against maximal at half the budget {}",
+        a.best_score,
+        maximal.best_score
+    );
+    assert_eq!(a.evaluations, 48);
     // An impossible plateau is refused by name.
     for bad in ["0.0", "1.5", "-0.2"] {
         let set = format!("activation.timing.knee.plateau={bad}");

@@ -373,7 +373,15 @@ fn the_page_reruns_the_jump_when_a_timing_is_typed_in_headless_chromium() {
     page.call("Input.insertText", serde_json::json!({ "text": "-5" }));
     page.wait_for("!document.getElementById('error').hidden");
     let shown = page.eval("document.getElementById('error').textContent");
-    let cli = squatjump(&["run", "sj_bw", "--set", "activation.timing.ankle.onset_s=-0.005"]);
+    let cli = squatjump(&[
+        "run",
+        "sj_bw",
+        "--set",
+        "activation.timing.ankle.onset_s=-0.005",
+    ]);
     assert_eq!(cli.status.code(), Some(2));
-    assert_eq!(shown.as_str().unwrap(), String::from_utf8_lossy(&cli.stderr).trim());
+    assert_eq!(
+        shown.as_str().unwrap(),
+        String::from_utf8_lossy(&cli.stderr).trim()
+    );
 }
