@@ -797,3 +797,17 @@ pub fn bench_text(scene: &Scene, r: &crate::bench::BenchReport, until: &str, see
         r.speedup_vs_original,
     )
 }
+
+/// A name made safe as a file name or job name: ASCII letters, digits, `-` and `_` kept,
+/// every other character `_` (`athlete/sj_bw` → `athlete_sj_bw`).
+pub fn safe_name(name: &str) -> String {
+    name.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
+}

@@ -452,18 +452,10 @@ impl Api {
 
 /// A download's file name: the scene's name with `/` as `_`, and the extension.
 fn file_name(scene: &str, ext: &str) -> String {
-    let stem: String = scene
-        .trim_end_matches(".ron")
-        .chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect();
-    format!("{stem}.{ext}")
+    format!(
+        "{}.{ext}",
+        output::safe_name(scene.trim_end_matches(".ron"))
+    )
 }
 
 #[cfg(test)]

@@ -187,18 +187,7 @@ pub fn script(
     out: &Path,
     host: &str,
 ) -> String {
-    let job: String = plan
-        .file
-        .name
-        .chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect();
+    let job = crate::output::safe_name(&plan.file.name);
     let mut s = String::new();
     s.push_str("#!/bin/bash\n");
     s.push_str(&format!(

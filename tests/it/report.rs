@@ -384,21 +384,24 @@ pub(super) fn chromium() -> Option<PathBuf> {
     found
 }
 
+/// The flags every headless Chromium of the tests runs with: no sandbox (CI runs as root), no
+/// GPU, and nothing fetched from the network on its own.
+pub(super) const HEADLESS_FLAGS: [&str; 7] = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--no-first-run",
+];
+
 /// Runs headless Chromium with a fresh profile; returns (stdout, stderr). Killed after 90 s.
 fn run_chromium(chrome: &Path, profile: &Path, args: &[String]) -> (String, String) {
     let _ = std::fs::remove_dir_all(profile);
     let mut child = Command::new(chrome)
-        .args([
-            "--headless",
-            "--no-sandbox",
-            "--disable-gpu",
-            "--disable-background-networking",
-            "--disable-component-update",
-            "--disable-sync",
-            "--no-first-run",
-            "--enable-logging=stderr",
-            "--v=0",
-        ])
+        .args(HEADLESS_FLAGS)
+        .args(["--enable-logging=stderr", "--v=0"])
         .arg(format!("--user-data-dir={}", profile.display()))
         .args(args)
         .stdin(Stdio::null())

@@ -10,7 +10,7 @@ use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
 use super::common::{scratch, squatjump, stdout};
-use super::report::chromium;
+use super::report::{chromium, HEADLESS_FLAGS};
 use super::serve::Served;
 
 /// A WebSocket connection speaking text frames (RFC 6455), enough for the DevTools protocol.
@@ -121,6 +121,19 @@ impl Socket {
         r["result"]["value"].clone()
     }
 
+    /// Types `text` into `element` (a JavaScript expression naming it) as a user does:
+    /// focus, select all (Ctrl+A), type.
+    fn type_into(&mut self, element: &str, text: &str) {
+        self.eval(&format!("{element}.focus(), true"));
+        for kind in ["keyDown", "keyUp"] {
+            self.call(
+                "Input.dispatchKeyEvent",
+                serde_json::json!({ "type": kind, "modifiers": 2, "key": "a", "code": "KeyA", "windowsVirtualKeyCode": 65, "commands": ["selectAll"] }),
+            );
+        }
+        self.call("Input.insertText", serde_json::json!({ "text": text }));
+    }
+
     /// Waits until `condition` (JavaScript) is true, for at most 60 s.
     fn wait_for(&mut self, condition: &str) {
         let start = Instant::now();
@@ -153,17 +166,8 @@ impl Drop for Browser {
 fn open(chrome: &Path, url: &str) -> (Browser, Socket) {
     let profile = scratch("serve_browser_profile");
     let mut child = Command::new(chrome)
-        .args([
-            "--headless",
-            "--no-sandbox",
-            "--disable-gpu",
-            "--disable-background-networking",
-            "--disable-component-update",
-            "--disable-sync",
-            "--no-first-run",
-            "--remote-debugging-port=0",
-            "--window-size=1400,1100",
-        ])
+        .args(HEADLESS_FLAGS)
+        .args(["--remote-debugging-port=0", "--window-size=1400,1100"])
         .arg(format!("--user-data-dir={}", profile.display()))
         .arg(url)
         .stdin(Stdio::null())
@@ -282,14 +286,7 @@ fn the_page_reruns_the_jump_when_a_timing_is_typed_in_headless_chromium() {
         .unwrap();
     // Type 20 ms into the ankle onset's box, as a user does: focus, select all, type.
     let input = r#"document.querySelector('input[type=number][data-path="activation.timing.ankle.onset_s"]')"#;
-    page.eval(&format!("{input}.focus(), true"));
-    for kind in ["keyDown", "keyUp"] {
-        page.call(
-            "Input.dispatchKeyEvent",
-            serde_json::json!({ "type": kind, "modifiers": 2, "key": "a", "code": "KeyA", "windowsVirtualKeyCode": 65, "commands": ["selectAll"] }),
-        );
-    }
-    page.call("Input.insertText", serde_json::json!({ "text": "20" }));
+    page.type_into(input, "20");
     assert_eq!(page.eval(&format!("{input}.value")), "20");
     page.wait_for(&format!(
         "Number(document.body.dataset.runs) >= {} && document.body.dataset.until === 'landing'",
@@ -363,14 +360,7 @@ fn the_page_reruns_the_jump_when_a_timing_is_typed_in_headless_chromium() {
     );
     assert!(colours.len() > 50, "{} colours", colours.len());
     // An impossible value typed in: the server's refusal shows on the page in the CLI's words.
-    page.eval(&format!("{input}.focus(), true"));
-    for kind in ["keyDown", "keyUp"] {
-        page.call(
-            "Input.dispatchKeyEvent",
-            serde_json::json!({ "type": kind, "modifiers": 2, "key": "a", "code": "KeyA", "windowsVirtualKeyCode": 65, "commands": ["selectAll"] }),
-        );
-    }
-    page.call("Input.insertText", serde_json::json!({ "text": "-5" }));
+    page.type_into(input, "-5");
     page.wait_for("!document.getElementById('error').hidden");
     let shown = page.eval("document.getElementById('error').textContent");
     let cli = squatjump(&[
