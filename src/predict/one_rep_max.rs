@@ -258,19 +258,16 @@ fn submaximal_search(
         },
         &|n, best| progress(first_budget + n, best.min(first.best_score)),
     )?;
-    let mut res = if first.best_score < second.best_score {
-        search::SearchResult {
-            best_x: search::current(sc, vars),
-            best_score: first.best_score,
-            ..second.clone()
-        }
-    } else {
-        second.clone()
-    };
-    res.evaluations = first.evaluations + second.evaluations;
-    res.rollouts = first.rollouts + second.rollouts;
-    res.wall_s = first.wall_s + second.wall_s;
-    res.interrupted = first.interrupted || second.interrupted;
+    let mut res = second;
+    if first.best_score < res.best_score {
+        // The first stage's best is the second's start, `sc`.
+        res.best_x = search::current(sc, vars);
+        res.best_score = first.best_score;
+    }
+    res.evaluations += first.evaluations;
+    res.rollouts += first.rollouts;
+    res.wall_s += first.wall_s;
+    res.interrupted |= first.interrupted;
     Ok(res)
 }
 

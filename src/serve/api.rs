@@ -162,15 +162,27 @@ pub struct Api {
     limits: Limits,
     port: u16,
     scenes_json: serde_json::Value,
+    /// Per served scene, the `--set` paths of its inputs (what a search reports back).
+    search_paths: std::collections::HashMap<String, Vec<String>>,
     jobs: Jobs,
 }
 
 impl Api {
     /// The API over these scenes, for a server on 127.0.0.1:`port`.
     pub fn new(catalogue: Catalogue, limits: Limits, port: u16) -> Api {
+        let all: Vec<_> = catalogue.scenes.iter().map(controls).collect();
+        // What a search reports back: each scene's `--set` paths among its inputs.
+        let search_paths = all
+            .iter()
+            .map(|c| {
+                let inputs = c.groups.iter().flat_map(|g| &g.inputs);
+                let paths = inputs.filter(|i| i.path != "load" && i.path != "dt");
+                (c.name.clone(), paths.map(|i| i.path.clone()).collect())
+            })
+            .collect();
         let scenes_json = serde_json::json!({
             "default": catalogue.default,
-            "scenes": catalogue.scenes.iter().map(controls).collect::<Vec<_>>(),
+            "scenes": all,
             "limits": {
                 "max_body_bytes": limits.max_body_bytes,
                 "max_steps": limits.max_steps,
@@ -181,6 +193,7 @@ impl Api {
             limits,
             port,
             scenes_json,
+            search_paths,
             jobs: Jobs::default(),
         }
     }
@@ -298,13 +311,11 @@ impl Api {
 
     /// Starts a search of the prepared scene: 202 with its job number.
     fn start_search(&self, kind: JobKind, p: &Prepared<'_>, budget: Option<usize>) -> Response {
-        let paths: Vec<String> = controls(p.served)
-            .groups
-            .iter()
-            .flat_map(|g| &g.inputs)
-            .filter(|i| i.path != "load" && i.path != "dt")
-            .map(|i| i.path.clone())
-            .collect();
+        let paths = self
+            .search_paths
+            .get(&p.served.name)
+            .cloned()
+            .unwrap_or_default();
         let budget = budget.unwrap_or(DEFAULT_BUDGET);
         match self
             .jobs

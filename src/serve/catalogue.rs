@@ -293,6 +293,47 @@ pub fn controls(s: &ServedScene) -> SceneControls {
     }
 }
 
+/// The Hunt–Crossley contact's inputs: the subject's `foot_contact`, within its bounds.
+fn foot_contact_inputs(fc: &scene::FootContact) -> Vec<Input> {
+    let b = fc.bounds;
+    [
+        (
+            "stiffness",
+            "sole stiffness",
+            "N/m^n",
+            fc.stiffness,
+            b.stiffness,
+        ),
+        (
+            "toe_stiffness",
+            "toe stiffness",
+            "N/m^n",
+            fc.toe_stiffness,
+            b.toe_stiffness,
+        ),
+        (
+            "dissipation_s_per_m",
+            "dissipation",
+            "s/m",
+            fc.dissipation_s_per_m,
+            b.dissipation_s_per_m,
+        ),
+        ("exponent", "exponent", "", fc.exponent, (1.0, 2.0)),
+    ]
+    .into_iter()
+    .map(|(field, label, unit, value, (lo, hi))| {
+        input(
+            format!("subject.foot_contact.{field}"),
+            label.into(),
+            unit,
+            1.0,
+            value,
+            [lo, hi],
+        )
+    })
+    .collect()
+}
+
 /// A contact setting's variant, fields and inputs.
 fn contact_choice(sc: &Scene, name: &str, model: &scene::ContactModel) -> ContactChoice {
     let value = serde_json::to_value(model).unwrap_or(serde_json::Value::Null);
@@ -305,60 +346,19 @@ fn contact_choice(sc: &Scene, name: &str, model: &scene::ContactModel) -> Contac
         },
         _ => (String::new(), BTreeMap::new()),
     };
-    let mut inputs: Vec<Input> = fields
-        .iter()
-        .filter(|(_, v)| v.is_f64())
-        .map(|(f, v)| {
-            let v = v.as_f64().unwrap_or(0.0);
-            input(
-                format!("contact_settings.{name}.{f}"),
-                f.replace('_', " "),
-                "",
-                1.0,
-                v,
-                around(v),
-            )
-        })
-        .collect();
-    if model.is_hunt_crossley() {
-        let fc = &sc.subject.foot_contact;
-        let b = fc.bounds;
-        let p = |f: &str| format!("subject.foot_contact.{f}");
-        inputs = vec![
-            input(
-                p("stiffness"),
-                "sole stiffness".into(),
-                "N/m^n",
-                1.0,
-                fc.stiffness,
-                [b.stiffness.0, b.stiffness.1],
-            ),
-            input(
-                p("toe_stiffness"),
-                "toe stiffness".into(),
-                "N/m^n",
-                1.0,
-                fc.toe_stiffness,
-                [b.toe_stiffness.0, b.toe_stiffness.1],
-            ),
-            input(
-                p("dissipation_s_per_m"),
-                "dissipation".into(),
-                "s/m",
-                1.0,
-                fc.dissipation_s_per_m,
-                [b.dissipation_s_per_m.0, b.dissipation_s_per_m.1],
-            ),
-            input(
-                p("exponent"),
-                "exponent".into(),
-                "",
-                1.0,
-                fc.exponent,
-                [1.0, 2.0],
-            ),
-        ];
-    }
+    let inputs = if model.is_hunt_crossley() {
+        foot_contact_inputs(&sc.subject.foot_contact)
+    } else {
+        fields
+            .iter()
+            .filter(|(_, v)| v.is_f64())
+            .filter_map(|(f, v)| v.as_f64().map(|v| (f, v)))
+            .map(|(f, v)| {
+                let path = format!("contact_settings.{name}.{f}");
+                input(path, f.replace('_', " "), "", 1.0, v, around(v))
+            })
+            .collect()
+    };
     ContactChoice {
         name: name.to_string(),
         variant,
