@@ -528,6 +528,16 @@ fn a_search_started_from_the_page_is_the_cli_s_and_can_be_cancelled() {
     // One search at a time; a cancel stops it with its best so far.
     assert_eq!(post(p, "/api/optimize", r#"{"budget": 20000}"#).status, 202);
     assert_eq!(post(p, "/api/match", r#"{"budget": 10}"#).status, 409);
+    // Cancelled once it has a best point (a cancel before its first batch leaves none: the
+    // state is then `cancelled` with no values).
+    let start = Instant::now();
+    while get(p, "/api/job").json()["evaluations"].as_u64() == Some(0) {
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "the search never evaluated"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
     let c = request(
         p,
         "POST",
