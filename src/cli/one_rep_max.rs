@@ -2,7 +2,8 @@
 
 use std::path::PathBuf;
 
-use squatjump::predict::{self, one_rep_max};
+use squatjump::predict;
+use squatjump::predict::one_rep_max::{self, defaults};
 use squatjump::search::{self, Goal};
 use squatjump::{output, Model, Override, RolloutOptions};
 
@@ -18,52 +19,54 @@ pub(crate) struct OneRepMaxArgs {
     #[command(flatten)]
     search: SearchArgs,
     /// Standing: hip and knee within this many degrees of 180 deg.
-    #[arg(long, default_value_t = 5.0)]
+    #[arg(long, default_value_t = defaults::ANGLE_TOL_DEG)]
     angle_tol_deg: f64,
     /// Standing: the barbell (the hip without one) at most this far below its height in
     /// upright standing (hip = knee = 180 deg, ankle 0, sole flat), m.
-    #[arg(long, default_value_t = 0.02)]
+    #[arg(long, default_value_t = defaults::HEIGHT_TOL_M)]
     height_tol_m: f64,
     /// Bounds of the lift's ramp times, s (LO,HI; they replace the scene's
     /// `search_bounds`: a lift may activate more slowly than a jump).
-    #[arg(long, value_delimiter = ',', num_args = 2, default_values_t = [0.09, 1.5])]
+    #[arg(long, value_delimiter = ',', num_args = 2, default_values_t = defaults::LIFT_RAMP_S)]
     lift_ramp_s: Vec<f64>,
     /// Bounds of the lift's knee and ankle onsets, s (LO,HI).
-    #[arg(long, value_delimiter = ',', num_args = 2, default_values_t = [0.0, 0.8])]
+    #[arg(long, value_delimiter = ',', num_args = 2, default_values_t = defaults::LIFT_ONSET_S)]
     lift_onset_s: Vec<f64>,
     /// First load tried, kg.
-    #[arg(long, default_value_t = 100.0)]
+    #[arg(long, default_value_t = defaults::START_KG)]
     start_kg: f64,
     /// Bracketing step, kg.
-    #[arg(long, default_value_t = 20.0)]
+    #[arg(long, default_value_t = defaults::STEP_KG)]
     step_kg: f64,
     /// Bisect to this resolution, kg.
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = defaults::RESOLUTION_KG)]
     resolution_kg: f64,
     /// Heaviest load tried, kg.
-    #[arg(long, default_value_t = 400.0)]
+    #[arg(long, default_value_t = defaults::MAX_KG)]
     max_kg: f64,
     /// End time of each lift, s (a lift not standing by then fails; `--set
     /// integration.end_s=...` overrides it too).
-    #[arg(long, default_value_t = 3.0)]
+    #[arg(long, default_value_t = defaults::END_S)]
     end_s: f64,
     /// The posture mode: search the start posture (hip, knee, ankle) with the timings, within
     /// a half squat (--knee-deg, --knee-tol-deg), its centre of mass over the foot, instead of
     /// lifting from the scene's start posture.
     #[arg(long)]
     posture: bool,
-    /// Posture mode: the half squat's knee angle, deg.
-    #[arg(long, default_value_t = 90.0)]
-    knee_deg: f64,
-    /// Posture mode: how far the knee may be from --knee-deg, deg.
-    #[arg(long, default_value_t = 5.0)]
-    knee_tol_deg: f64,
+    /// Posture mode: the half squat's knee angle, deg (default: the scene's `half_squat`,
+    /// else 90).
+    #[arg(long)]
+    knee_deg: Option<f64>,
+    /// Posture mode: how far the knee may be from --knee-deg, deg (default: the scene's
+    /// `half_squat`, else 5).
+    #[arg(long)]
+    knee_tol_deg: Option<f64>,
     /// Submaximal lifts: search each joint's activation plateau (the level its ramp rises
     /// to) with the timings, from --plateau-min to full activation.
     #[arg(long)]
     submaximal: bool,
     /// Submaximal lifts: the lowest plateau searched (0 < LEVEL <= 1).
-    #[arg(long, default_value_t = 0.3, value_name = "LEVEL")]
+    #[arg(long, default_value_t = defaults::PLATEAU_MIN, value_name = "LEVEL")]
     plateau_min: f64,
     /// Write the per-step record of the heaviest lift to this CSV file (`-`: standard
     /// output).
@@ -80,8 +83,11 @@ fn pair(v: &[f64], flag: &str) -> anyhow::Result<[f64; 2]> {
     Ok([v[0], v[1]])
 }
 
-/// The options of the study, checked.
-fn options(a: &OneRepMaxArgs) -> anyhow::Result<one_rep_max::OneRepMaxOptions> {
+/// The options of the study for the scene `sc`, checked.
+fn options(
+    a: &OneRepMaxArgs,
+    sc: &squatjump::Scene,
+) -> anyhow::Result<one_rep_max::OneRepMaxOptions> {
     let bounds = squatjump::scene::SearchBounds {
         ramp_s: pair(&a.lift_ramp_s, "--lift-ramp-s")?,
         onset_s: pair(&a.lift_onset_s, "--lift-onset-s")?,
@@ -91,12 +97,12 @@ fn options(a: &OneRepMaxArgs) -> anyhow::Result<one_rep_max::OneRepMaxOptions> {
         a.search.scene.changes.load.is_none(),
         "--load does not apply to `one-rep-max`: see --start-kg"
     );
+    let mut half_squat = search::HalfSquat::for_scene(sc);
+    half_squat.knee_deg = a.knee_deg.unwrap_or(half_squat.knee_deg);
+    half_squat.knee_tol_deg = a.knee_tol_deg.unwrap_or(half_squat.knee_tol_deg);
+    let (knee, tol) = (half_squat.knee_deg, half_squat.knee_tol_deg);
     anyhow::ensure!(
-        a.knee_deg.is_finite()
-            && a.knee_tol_deg.is_finite()
-            && a.knee_tol_deg >= 0.0
-            && a.knee_deg - a.knee_tol_deg > 0.0
-            && a.knee_deg + a.knee_tol_deg < 180.0,
+        knee.is_finite() && tol.is_finite() && tol >= 0.0 && knee - tol > 0.0 && knee + tol < 180.0,
         "--knee-deg and --knee-tol-deg: the knee's range must lie inside 0-180 deg"
     );
     anyhow::ensure!(
@@ -120,11 +126,7 @@ fn options(a: &OneRepMaxArgs) -> anyhow::Result<one_rep_max::OneRepMaxOptions> {
         step_kg: a.step_kg,
         resolution_kg: a.resolution_kg,
         max_kg: a.max_kg,
-        posture: a.posture.then_some(search::HalfSquat {
-            knee_deg: a.knee_deg,
-            knee_tol_deg: a.knee_tol_deg,
-            ..search::HalfSquat::default()
-        }),
+        posture: a.posture.then_some(half_squat),
         submaximal: a.submaximal.then_some(a.plateau_min),
     })
 }
@@ -132,7 +134,6 @@ fn options(a: &OneRepMaxArgs) -> anyhow::Result<one_rep_max::OneRepMaxOptions> {
 /// Runs `squatjump one-rep-max`.
 pub(crate) fn one_rep_max(a: &OneRepMaxArgs) -> anyhow::Result<()> {
     let search = &a.search;
-    let options = options(a)?;
     let text_to_stderr = one_on_stdout(
         &[
             (dash(&search.out), "--out -"),
@@ -144,6 +145,7 @@ pub(crate) fn one_rep_max(a: &OneRepMaxArgs) -> anyhow::Result<()> {
     let mut overrides = vec![Override::Set(format!("integration.end_s={:?}", a.end_s))];
     overrides.extend(search.scene.overrides());
     let sc = super::args::load(&search.scene.scene, &overrides)?;
+    let options = options(a, &sc)?;
     let bar = progress(search.budget as u64, "evaluations");
     let (report, lift) = one_rep_max::run(&sc, &options, &|load, n, best| {
         bar.set_position(n as u64);

@@ -48,6 +48,56 @@ pub struct OneRepMaxOptions {
     pub submaximal: Option<f64>,
 }
 
+/// The study's settings when none is given, by `squatjump one-rep-max` and a sweep's
+/// `OneRepMax` action alike ([`OneRepMaxOptions::with_defaults`]).
+pub mod defaults {
+    /// Standing: hip and knee within this many deg of 180 deg.
+    pub const ANGLE_TOL_DEG: f64 = 5.0;
+    /// Standing: the bar point at most this far below its standing height, m.
+    pub const HEIGHT_TOL_M: f64 = 0.02;
+    /// Bounds of the lift's ramps, s: a lift may activate more slowly than a jump.
+    pub const LIFT_RAMP_S: [f64; 2] = [0.09, 1.5];
+    /// Bounds of the lift's knee and ankle onsets, s.
+    pub const LIFT_ONSET_S: [f64; 2] = [0.0, 0.8];
+    /// First load tried, kg.
+    pub const START_KG: f64 = 100.0;
+    /// Bracketing step, kg.
+    pub const STEP_KG: f64 = 20.0;
+    /// Bisection resolution, kg.
+    pub const RESOLUTION_KG: f64 = 1.0;
+    /// Heaviest load tried, kg.
+    pub const MAX_KG: f64 = 400.0;
+    /// End time of each lift, s.
+    pub const END_S: f64 = 3.0;
+    /// Submaximal lifts: the lowest plateau searched.
+    pub const PLATEAU_MIN: f64 = 0.3;
+}
+
+impl OneRepMaxOptions {
+    /// The default study ([`defaults`]: the scene's own start posture, maximal lifts) with
+    /// these search settings.
+    pub fn with_defaults(search: SearchOptions) -> OneRepMaxOptions {
+        OneRepMaxOptions {
+            search,
+            checkpoints: None,
+            standing: Standing {
+                angle_tol_rad: defaults::ANGLE_TOL_DEG.to_radians(),
+                height_tol_m: defaults::HEIGHT_TOL_M,
+            },
+            bounds: SearchBounds {
+                ramp_s: defaults::LIFT_RAMP_S,
+                onset_s: defaults::LIFT_ONSET_S,
+            },
+            start_kg: defaults::START_KG,
+            step_kg: defaults::STEP_KG,
+            resolution_kg: defaults::RESOLUTION_KG,
+            max_kg: defaults::MAX_KG,
+            posture: None,
+            submaximal: None,
+        }
+    }
+}
+
 /// One searched load.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Attempt {

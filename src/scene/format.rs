@@ -408,6 +408,29 @@ pub struct SceneOf<S> {
     /// default): the raw simulated values.
     #[serde(default)]
     pub measurement: Option<Measurement>,
+    /// The half squat a lift starts from in the 1RM's posture mode (docs/model.md §13);
+    /// `None` (the default): [`HalfSquatKnee::DEFAULT`], the knee at 90 ± 5 deg.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub half_squat: Option<HalfSquatKnee>,
+}
+
+/// The knee of a half squat (docs/model.md §13): where the 1RM's posture mode looks for a
+/// lift's start.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HalfSquatKnee {
+    /// The knee angle, deg.
+    pub knee_deg: f64,
+    /// How far the knee may be from it, deg.
+    pub knee_tol_deg: f64,
+}
+
+impl HalfSquatKnee {
+    /// The knee at 90 ± 5 deg.
+    pub const DEFAULT: HalfSquatKnee = HalfSquatKnee {
+        knee_deg: 90.0,
+        knee_tol_deg: 5.0,
+    };
 }
 
 /// A scene as written on disk.
@@ -416,6 +439,11 @@ pub type SceneFile = SceneOf<SubjectSource>;
 pub type Scene = SceneOf<Subject>;
 
 impl Scene {
+    /// The half squat of the 1RM's posture mode: the scene's, else the knee at 90 ± 5 deg.
+    pub fn half_squat(&self) -> HalfSquatKnee {
+        self.half_squat.unwrap_or(HalfSquatKnee::DEFAULT)
+    }
+
     /// The tendons the generators act through: the scene's own, else the subject's (`None`:
     /// none, the generators act at the joints).
     pub fn tendons(&self) -> Option<&Joints<Tendon>> {

@@ -124,6 +124,7 @@ fn parse_scene_with(
         targets: file.targets,
         tendons: file.tendons,
         measurement: file.measurement,
+        half_squat: file.half_squat,
     };
     // Validate what the file says before overrides, so that errors name the file.
     validate_scene(&scene).map_err(|(field, message)| Error::Invalid {
@@ -324,6 +325,7 @@ fn scene_to_ron(scene: &Scene, subject: SubjectSource) -> Result<String> {
         targets: scene.targets,
         tendons: scene.tendons,
         measurement: scene.measurement,
+        half_squat: scene.half_squat,
     };
     ron::ser::to_string_pretty(&file, ron::ser::PrettyConfig::default())
         .map_err(|e| Error::internal(format!("scene as RON: {e}")))

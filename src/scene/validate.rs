@@ -137,7 +137,32 @@ pub fn validate_scene(s: &Scene) -> std::result::Result<(), Invalid> {
     if let Some(m) = &s.measurement {
         validate_measurement(m, s.integration.dt_s)?;
     }
+    if let Some(h) = &s.half_squat {
+        validate_half_squat(h)?;
+    }
     check::physical(s)
+}
+
+/// A half squat's knee range lies inside 0–180 deg, its tolerance >= 0.
+fn validate_half_squat(h: &HalfSquatKnee) -> std::result::Result<(), Invalid> {
+    if !(h.knee_tol_deg.is_finite() && h.knee_tol_deg >= 0.0) {
+        return Err((
+            "half_squat.knee_tol_deg".into(),
+            format!("must be a number of deg >= 0, got {}", h.knee_tol_deg),
+        ));
+    }
+    let (lo, hi) = (h.knee_deg - h.knee_tol_deg, h.knee_deg + h.knee_tol_deg);
+    if !(h.knee_deg.is_finite() && lo > 0.0 && hi < 180.0) {
+        return Err((
+            "half_squat.knee_deg".into(),
+            format!(
+                "the knee's range {lo}-{hi} deg (knee_deg ± knee_tol_deg) must lie inside \
+                 0-180 deg, got knee_deg {}",
+                h.knee_deg
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// The lab's sampling: a rate from 1 Hz to the simulation's 1 / dt, a cut-off below the

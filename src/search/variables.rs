@@ -244,6 +244,19 @@ impl Default for HalfSquat {
     }
 }
 
+impl HalfSquat {
+    /// The half squat of a scene ([`Scene::half_squat`]), with the default hip and ankle
+    /// ranges.
+    pub fn for_scene(scene: &Scene) -> HalfSquat {
+        let knee = scene.half_squat();
+        HalfSquat {
+            knee_deg: knee.knee_deg,
+            knee_tol_deg: knee.knee_tol_deg,
+            ..HalfSquat::default()
+        }
+    }
+}
+
 /// The start posture's variables of the 1RM's posture mode (rad, on a 0.001 rad grid).
 pub fn posture_variables(h: &HalfSquat) -> Vec<Variable> {
     let rad = |[lo, hi]: [f64; 2]| [lo.to_radians(), hi.to_radians()];

@@ -1,5 +1,5 @@
 //! Runs one point of a sweep: its scene, then the action (a rollout, a match, an
-//! optimisation, a load study or a profile), as the command of the same name would, on one
+//! optimisation, a load study, a one-repetition maximum or a profile), as the command of the same name would, on one
 //! thread and seeded by the point's own seed. The result is a JSON object without wall
 //! times, so that it is the same wherever and whenever the point runs.
 
@@ -12,7 +12,7 @@ use super::plan::{score_terms, Plan, Point};
 use crate::analysis;
 use crate::error::{Error, Result};
 use crate::model::Model;
-use crate::predict::{self, loads};
+use crate::predict::{self, loads, one_rep_max};
 use crate::rollout::{simulate, RolloutOptions, StopAt};
 use crate::search::{self, defaults, Goal, Method, ProfileReport, SearchOptions, SearchReport};
 
@@ -196,6 +196,9 @@ pub fn run_point(
             };
             to_value(&loads::run(&sc, list, &options, &|_| {})?)?
         }
+        Action::OneRepMax { .. } => {
+            one_rep_max_value(&sc, &plan.file.action, point.seed, checkpoint)?
+        }
         Action::Profile { .. } => profile_value(&sc, &plan.file.action, point.seed)?,
     };
     strip_timings(&mut v);
@@ -219,6 +222,64 @@ fn run_value(sc: &crate::scene::Scene, until: Until) -> Result<Value> {
         m.insert("flight_height_m".into(), to_value(&extras.flight_height_m)?);
     }
     Ok(v)
+}
+
+/// The options of a `OneRepMax` point for its scene `sc` (as `squatjump one-rep-max` with
+/// the action's settings, on one thread), and the scene with the lifts' end time.
+pub fn one_rep_max_options(
+    sc: &crate::scene::Scene,
+    action: &Action,
+    seed: u64,
+    checkpoint: Option<&PointCheckpoint>,
+) -> Result<(crate::scene::Scene, one_rep_max::OneRepMaxOptions)> {
+    let Action::OneRepMax {
+        method: m,
+        budget,
+        posture,
+        submaximal,
+        start_kg,
+        step_kg,
+        resolution_kg,
+        max_kg,
+        end_s,
+    } = action
+    else {
+        return Err(Error::internal("a one-rep-max point of another action"));
+    };
+    let mut lift_scene = sc.clone();
+    lift_scene.integration.end_s = *end_s;
+    crate::scene::validate_scene(&lift_scene).map_err(|(field, message)| {
+        Error::option(
+            "end_s",
+            format!("the point scene with end_s {end_s}: {field}: {message}"),
+        )
+    })?;
+    let search = search_options(method(m, defaults::OPTIMIZE_COOLING), seed, *budget, None)?;
+    let mut o = one_rep_max::OneRepMaxOptions::with_defaults(search);
+    o.checkpoints = checkpoint.map(|c| predict::Checkpoints {
+        dir: c.path.clone(),
+        every_s: c.every_s,
+        resume_from: Some(c.path.clone()),
+    });
+    o.start_kg = *start_kg;
+    o.step_kg = *step_kg;
+    o.resolution_kg = *resolution_kg;
+    o.max_kg = *max_kg;
+    o.posture = posture.then(|| search::HalfSquat::for_scene(&lift_scene));
+    o.submaximal = *submaximal;
+    Ok((lift_scene, o))
+}
+
+/// The result of a `OneRepMax` point: the report of `one-rep-max --json`.
+fn one_rep_max_value(
+    sc: &crate::scene::Scene,
+    action: &Action,
+    seed: u64,
+    checkpoint: Option<&PointCheckpoint>,
+) -> Result<Value> {
+    let (lift_scene, options) = one_rep_max_options(sc, action, seed, checkpoint)?;
+    let (report, _) = one_rep_max::run(&lift_scene, &options, &|_, _, _| {})?;
+    to_value(&report)
 }
 
 /// The result of a `Profile` point: the profile of the scene's own timings.

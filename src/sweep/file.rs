@@ -7,6 +7,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
+use crate::predict::one_rep_max::defaults as one_rep_max;
 use crate::search::defaults;
 
 /// A sweep file as written (`sweeps/*.ron`).
@@ -216,6 +217,22 @@ fn is_default_interval_budget(n: &usize) -> bool {
     *n == defaults::INTERVAL_BUDGET
 }
 
+fn default_start_kg() -> f64 {
+    one_rep_max::START_KG
+}
+fn default_step_kg() -> f64 {
+    one_rep_max::STEP_KG
+}
+fn default_resolution_kg() -> f64 {
+    one_rep_max::RESOLUTION_KG
+}
+fn default_max_kg() -> f64 {
+    one_rep_max::MAX_KG
+}
+fn default_end_s() -> f64 {
+    one_rep_max::END_S
+}
+
 /// What a profile measures the score of.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum ProfileGoal {
@@ -267,6 +284,38 @@ pub enum Action {
         /// Evaluations per load.
         budget: usize,
     },
+    /// The heaviest load lifted to standing and the static ceiling (`squatjump one-rep-max`,
+    /// docs/model.md §13), its other settings at the command's defaults.
+    OneRepMax {
+        /// Method.
+        #[serde(default)]
+        method: MethodSpec,
+        /// Evaluations per load.
+        budget: usize,
+        /// The posture mode: the start posture searched within the point scene's
+        /// `half_squat` (`--posture`).
+        #[serde(default)]
+        posture: bool,
+        /// Submaximal lifts from this lowest plateau (`--submaximal --plateau-min`; `None`:
+        /// maximal lifts).
+        #[serde(default)]
+        submaximal: Option<f64>,
+        /// First load tried, kg.
+        #[serde(default = "default_start_kg")]
+        start_kg: f64,
+        /// Bracketing step, kg.
+        #[serde(default = "default_step_kg")]
+        step_kg: f64,
+        /// Bisection resolution, kg.
+        #[serde(default = "default_resolution_kg")]
+        resolution_kg: f64,
+        /// Heaviest load tried, kg.
+        #[serde(default = "default_max_kg")]
+        max_kg: f64,
+        /// End time of each lift, s.
+        #[serde(default = "default_end_s")]
+        end_s: f64,
+    },
     /// How well the point scene's own timings are determined (`squatjump profile`,
     /// docs/model.md §10.1), about the timings the scene holds.
     Profile {
@@ -306,6 +355,7 @@ impl Action {
             Action::Match { .. } => "match",
             Action::Optimize { .. } => "optimize",
             Action::Loads { .. } => "loads",
+            Action::OneRepMax { .. } => "one-rep-max",
             Action::Profile { .. } => "profile",
         }
     }

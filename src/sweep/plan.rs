@@ -428,6 +428,45 @@ fn check_action(path: &Path, action: &Action, base: &Scene) -> Result<()> {
             }
             check_method(method, crate::search::defaults::OPTIMIZE_COOLING)?;
         }
+        Action::OneRepMax {
+            method,
+            budget,
+            submaximal,
+            start_kg,
+            step_kg,
+            resolution_kg,
+            max_kg,
+            end_s,
+            ..
+        } => {
+            check_budget(*budget)?;
+            check_method(method, crate::search::defaults::OPTIMIZE_COOLING)?;
+            for (name, kg) in [("start_kg", start_kg), ("max_kg", max_kg)] {
+                crate::predict::check_load(*kg).map_err(|e| bad(name, e.to_string()))?;
+            }
+            for (name, kg) in [("step_kg", step_kg), ("resolution_kg", resolution_kg)] {
+                if !(kg.is_finite() && *kg > 0.0) {
+                    return Err(bad(
+                        name,
+                        format!("must be a positive number of kg, got {kg}"),
+                    ));
+                }
+            }
+            if !(end_s.is_finite() && *end_s > 0.0) {
+                return Err(bad(
+                    "end_s",
+                    format!("must be a positive number of s, got {end_s}"),
+                ));
+            }
+            if let Some(p) = submaximal {
+                if !(*p > 0.0 && *p <= 1.0) {
+                    return Err(bad(
+                        "submaximal",
+                        format!("the lowest plateau must lie in (0, 1], got {p}"),
+                    ));
+                }
+            }
+        }
         Action::Profile {
             goal,
             score,

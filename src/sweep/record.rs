@@ -57,10 +57,29 @@ pub fn result_keys(action: &Action) -> &'static [&'static str] {
         "budget",
     ];
     const PROFILE: &[&str] = &ProfileReport::POINT_KEYS;
+    const ONE_REP_MAX: &[&str] = &[
+        "one_rep_max_kg",
+        "timings",
+        "final_angles_rad",
+        "failed_kg",
+        "lifted",
+        "failed",
+        "standing",
+        "bounds",
+        "standing_rise_m",
+        "static_ceiling_kg",
+        "start_posture_deg",
+        "static_ceiling",
+        "method",
+        "seed",
+        "messages",
+        "interrupted",
+    ];
     match action {
         Action::Run { .. } => RUN,
         Action::Match { .. } | Action::Optimize { .. } => SEARCH,
         Action::Loads { .. } => LOADS,
+        Action::OneRepMax { .. } => ONE_REP_MAX,
         Action::Profile { .. } => PROFILE,
     }
 }
@@ -89,6 +108,13 @@ pub fn default_record(action: &Action) -> Vec<String> {
             "evaluations",
         ],
         Action::Loads { .. } => &["b0_m", "b1_m_per_kg", "r2", "zero_height_load_kg"],
+        Action::OneRepMax { .. } => &[
+            "one_rep_max_kg",
+            "failed_kg",
+            "static_ceiling_kg",
+            "static_ceiling.start.limiting_joint",
+            "start_posture_deg",
+        ],
         Action::Profile { .. } => &["best_score", "intervals"],
     };
     v.iter().map(|s| s.to_string()).collect()

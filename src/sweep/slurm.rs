@@ -93,7 +93,9 @@ pub fn estimate(plan: &Plan, tasks: Option<usize>, cpus: usize) -> Result<Estima
         Action::Run {
             until: Until::ToeOff,
         } => (StopAt::ToeOff, 0),
-        Action::Run { until: Until::End } => (StopAt::End, BENCH_ROLLOUTS / 3),
+        Action::Run { until: Until::End } | Action::OneRepMax { .. } => {
+            (StopAt::End, BENCH_ROLLOUTS / 3)
+        }
         _ => (StopAt::Landing, BENCH_ROLLOUTS / 3),
     };
     let run = if run_n == 0 {
@@ -114,6 +116,9 @@ pub fn estimate(plan: &Plan, tasks: Option<usize>, cpus: usize) -> Result<Estima
             loads.len() as f64 * (evaluations(method, *budget) + 1.0),
             0.0,
         ),
+        // A guess: the bracket and the bisection search about eight loads, each lift a
+        // rollout of the scene to its end time at most.
+        Action::OneRepMax { method, budget, .. } => (0.0, 8.0 * evaluations(method, *budget)),
         Action::Profile {
             step_ms,
             budget,

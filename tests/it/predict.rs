@@ -406,3 +406,63 @@ fn a_submaximal_lift_searches_each_joint_s_plateau_and_its_activations_stay_unde
     full.activation.timing.knee.plateau = 1.0;
     assert_eq!(common::run(&full).record, common::run(&base).record);
 }
+
+/// The half squat of the posture mode is a scene value (`half_squat`, the knee at 90 ± 5 deg
+/// without one): the searched knee follows it, `--knee-deg` overrides it, and an impossible
+/// one is refused by name.
+#[test]
+fn the_half_squat_is_a_scene_value_the_posture_mode_follows() {
+    use squatjump::search::HalfSquat;
+    let published = scene("sj_50kg.ron", &[]);
+    assert_eq!(published.half_squat, None);
+    assert_eq!(HalfSquat::for_scene(&published), HalfSquat::default());
+    let lift = scene(
+        "half_squat.ron",
+        &common::sets(&["half_squat.knee_deg=100.0"]),
+    );
+    let h = HalfSquat::for_scene(&lift);
+    assert_eq!((h.knee_deg, h.knee_tol_deg), (100.0, 5.0));
+    let o = OneRepMaxOptions {
+        posture: Some(h),
+        ..lift_options(8)
+    };
+    let (a, _) = one_rep_max::attempt(&lift, 20.0, &o, None, &|_, _| {}).unwrap();
+    let knee = a.timings["start_knee_rad"].to_degrees();
+    assert!((95.0..=105.0).contains(&knee), "knee {knee}");
+    let path = common::scene_path("half_squat.ron");
+    let cli = |extra: &[&str]| {
+        let mut args = vec![
+            "one-rep-max",
+            path.to_str().unwrap(),
+            "--posture",
+            "--budget",
+            "8",
+            "--start-kg",
+            "20",
+            "--max-kg",
+            "20",
+            "--threads",
+            "1",
+            "--json",
+        ];
+        args.extend_from_slice(extra);
+        common::squatjump(&args)
+    };
+    // --knee-deg overrides the scene's 90 deg.
+    let o = cli(&["--knee-deg", "100"]);
+    assert!(o.status.success(), "{}", common::stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let attempt = v["lifted"].get(0).or(v["failed"].get(0)).unwrap();
+    let knee = attempt["timings"]["start_knee_rad"]
+        .as_f64()
+        .unwrap()
+        .to_degrees();
+    assert!((95.0..=105.0).contains(&knee), "knee {knee}");
+    for bad in ["half_squat.knee_deg=178.0", "half_squat.knee_tol_deg=-1.0"] {
+        let o = cli(&["--set", bad]);
+        let e = common::stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{bad}: {e}");
+        let field = bad.split('=').next().unwrap();
+        assert!(e.contains(field), "{bad}: {e}");
+    }
+}

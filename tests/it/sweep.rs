@@ -595,3 +595,120 @@ fn the_recordable_keys_of_a_run_point_are_the_keys_of_its_result() {
     want.sort();
     assert_eq!(got, want);
 }
+
+/// A `OneRepMax` point is `one-rep-max --json` of the point scene with the point's seed on
+/// one thread (wall times aside); the knee angle it sweeps is the scene's `half_squat`,
+/// which bounds the posture mode's searched knee; and every key of its result is recordable.
+#[test]
+fn a_one_rep_max_point_is_the_command_on_the_point_scene() {
+    let dir = scratch("sweep_one_rep_max");
+    let path = sweep_file(
+        &dir,
+        "lift.ron",
+        "half_squat.ron",
+        "    parameters: [(path: \"half_squat.knee_deg\", values: List([100.0]))],\n    \
+         action: OneRepMax(method: Cmaes(population: 8), budget: 8, posture: true, \
+         submaximal: Some(0.5), start_kg: 0.0, step_kg: 20.0, max_kg: 20.0, \
+         resolution_kg: 10.0),",
+    );
+    let plan = squatjump::sweep::plan::Plan::load(&path).expect("the sweep loads");
+    let point = &plan.points[0];
+    let got = squatjump::sweep::exec::run_point(&plan, point, None).unwrap();
+    let scene = scene_path("half_squat.ron");
+    let seed = point.seed.to_string();
+    let o = ok(&[
+        "one-rep-max",
+        scene.to_str().unwrap(),
+        "--set",
+        "half_squat.knee_deg=100.0",
+        "--posture",
+        "--submaximal",
+        "--plateau-min",
+        "0.5",
+        "--population",
+        "8",
+        "--budget",
+        "8",
+        "--start-kg",
+        "0",
+        "--step-kg",
+        "20",
+        "--max-kg",
+        "20",
+        "--resolution-kg",
+        "10",
+        "--seed",
+        &seed,
+        "--threads",
+        "1",
+        "--json",
+    ]);
+    let mut want: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    squatjump::sweep::exec::strip_timings(&mut want);
+    assert_eq!(got, want);
+    // The searched knee lies within the point's half squat, 100 ± 5 deg.
+    let attempts = got["lifted"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .chain(got["failed"].as_array().unwrap());
+    let mut n = 0;
+    for a in attempts {
+        let knee = a["timings"]["start_knee_rad"]
+            .as_f64()
+            .unwrap()
+            .to_degrees();
+        assert!((95.0..=105.0).contains(&knee), "knee {knee} deg");
+        n += 1;
+    }
+    assert!(n >= 1, "no load searched: {got}");
+    // Every key of the result is recordable, and every recordable key is in it
+    // (`start_posture_deg` is left out of a report without a lift).
+    let mut keys: Vec<&str> = got
+        .as_object()
+        .unwrap()
+        .keys()
+        .map(|k| k.as_str())
+        .collect();
+    keys.sort();
+    let mut recordable: Vec<&str> = squatjump::sweep::plan::result_keys(&plan.file.action)
+        .iter()
+        .copied()
+        .filter(|k| got.get(*k).is_some() || *k != "start_posture_deg")
+        .collect();
+    recordable.sort();
+    assert_eq!(keys, recordable);
+}
+
+/// A `OneRepMax` action with an impossible setting is refused by the name of the setting,
+/// before any point runs.
+#[test]
+fn a_one_rep_max_sweep_with_an_impossible_setting_is_refused_by_name() {
+    let dir = scratch("sweep_one_rep_max_bad");
+    for (setting, field) in [
+        ("submaximal: Some(1.5)", "submaximal"),
+        ("step_kg: 0.0", "step_kg"),
+        ("max_kg: -1.0", "max_kg"),
+        ("end_s: 0.0", "end_s"),
+        ("budget: 0", "budget"),
+    ] {
+        let budget = if setting.starts_with("budget") {
+            ""
+        } else {
+            "budget: 8, "
+        };
+        let path = sweep_file(
+            &dir,
+            "bad.ron",
+            "half_squat.ron",
+            &format!(
+                "    parameters: [(path: \"half_squat.knee_deg\", values: List([90.0]))],\n    \
+                 action: OneRepMax({budget}{setting}),"
+            ),
+        );
+        let o = squatjump(&["sweep", path.to_str().unwrap(), "--check"]);
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{setting}: {e}");
+        assert!(e.contains(field) && e.contains("bad.ron"), "{setting}: {e}");
+    }
+}
