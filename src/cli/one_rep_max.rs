@@ -68,6 +68,10 @@ pub(crate) struct OneRepMaxArgs {
     /// Submaximal lifts: the lowest plateau searched (0 < LEVEL <= 1).
     #[arg(long, default_value_t = defaults::PLATEAU_MIN, value_name = "LEVEL")]
     plateau_min: f64,
+    /// Search a load that fails up to N more times, from the same start with the next seeds,
+    /// before it counts as failed.
+    #[arg(long, default_value_t = 0, value_name = "N")]
+    retries: usize,
     /// Write the per-step record of the heaviest lift to this CSV file (`-`: standard
     /// output).
     #[arg(long, value_name = "FILE")]
@@ -128,6 +132,7 @@ fn options(
         max_kg: a.max_kg,
         posture: a.posture.then_some(half_squat),
         submaximal: a.submaximal.then_some(a.plateau_min),
+        retries: a.retries,
     })
 }
 

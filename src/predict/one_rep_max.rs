@@ -46,6 +46,9 @@ pub struct OneRepMaxOptions {
     /// this lowest level to full ([`search::plateau_variables`]); `None`: every ramp rises
     /// to the scene's plateau (full activation unless the scene says less).
     pub submaximal: Option<f64>,
+    /// A load that fails is searched again up to this many times, from the same warm start
+    /// with the next seeds ([`retry_seed`]), before it counts as failed (0: once).
+    pub retries: usize,
 }
 
 /// The study's settings when none is given, by `squatjump one-rep-max` and a sweep's
@@ -94,8 +97,14 @@ impl OneRepMaxOptions {
             max_kg: defaults::MAX_KG,
             posture: None,
             submaximal: None,
+            retries: 0,
         }
     }
+}
+
+/// The run seed of a load's `retry`-th search (0: the first search, the run's own seed).
+pub fn retry_seed(seed: u64, retry: usize) -> u64 {
+    seed.wrapping_add(retry as u64)
 }
 
 /// One searched load.
@@ -135,6 +144,15 @@ pub struct Attempt {
     /// start above full activation). Absent when it was searched.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub cannot_hold: Option<String>,
+    /// Searches made after the first failed (`retries` of the options; absent when none):
+    /// the attempt is the first that lifted, else the one closest to standing, and its
+    /// evaluations, rollouts and wall time are those of all the searches.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub retries: usize,
+}
+
+fn is_zero(n: &usize) -> bool {
+    *n == 0
 }
 
 /// The result: `squatjump one-rep-max --json`.
@@ -221,6 +239,7 @@ pub fn attempt(
             wall_s: 0.0,
             interrupted: false,
             cannot_hold: Some(e.to_string()),
+            retries: 0,
         };
         return Ok((a, None));
     }
@@ -263,6 +282,7 @@ pub fn attempt(
             wall_s: res.wall_s,
             interrupted: res.interrupted,
             cannot_hold: None,
+            retries: 0,
         },
         Some(run),
     ))
@@ -434,9 +454,8 @@ impl Bracket<'_> {
             })
             .map(|a| a.timings.clone());
         let progress = self.progress;
-        let (a, r) = attempt(self.scene, load, self.o, warm.as_ref(), &|n, best| {
-            progress(load, n, best)
-        })?;
+        let (a, r) =
+            self.attempt_with_retries(load, warm.as_ref(), &|n, best| progress(load, n, best))?;
         if a.interrupted {
             self.failed.push(a);
             return Ok(None);
@@ -447,6 +466,51 @@ impl Bracket<'_> {
             _ => self.failed.push(a),
         }
         Ok(Some(ok))
+    }
+
+    /// One load's search and, while it fails and retries remain, its searches with the next
+    /// seeds from the same warm start (each retry with its own checkpoint directory,
+    /// `retry_N`): the first that lifts, else the failure closest to standing.
+    fn attempt_with_retries(
+        &self,
+        load: f64,
+        warm: Option<&BTreeMap<String, f64>>,
+        progress: &(dyn Fn(usize, f64) + Sync),
+    ) -> Result<(Attempt, Option<RolloutResult>)> {
+        let (mut best, mut run) = attempt(self.scene, load, self.o, warm, progress)?;
+        let (mut evaluations, mut rollouts, mut wall_s) =
+            (best.evaluations, best.rollouts, best.wall_s);
+        let mut retries = 0;
+        while !best.lifted
+            && !best.interrupted
+            && best.cannot_hold.is_none()
+            && retries < self.o.retries
+        {
+            retries += 1;
+            let mut o = self.o.clone();
+            o.search.seed = retry_seed(self.o.search.seed, retries);
+            o.checkpoints = self.o.checkpoints.as_ref().map(|c| Checkpoints {
+                dir: c.dir.join(format!("retry_{retries}")),
+                every_s: c.every_s,
+                resume_from: c
+                    .resume_from
+                    .as_ref()
+                    .map(|d| d.join(format!("retry_{retries}"))),
+            });
+            let done = evaluations;
+            let (a, r) = attempt(self.scene, load, &o, warm, &|n, b| progress(done + n, b))?;
+            evaluations += a.evaluations;
+            rollouts += a.rollouts;
+            wall_s += a.wall_s;
+            if a.lifted || a.interrupted || a.best_score < best.best_score {
+                (best, run) = (a, r);
+            }
+        }
+        best.evaluations = evaluations;
+        best.rollouts = rollouts;
+        best.wall_s = wall_s;
+        best.retries = retries;
+        Ok((best, run))
     }
 
     /// Brackets the load from the start load, then bisects the bracket. `None` when a search

@@ -242,6 +242,7 @@ pub fn one_rep_max_options(
         resolution_kg,
         max_kg,
         end_s,
+        retries,
     } = action
     else {
         return Err(Error::internal("a one-rep-max point of another action"));
@@ -267,6 +268,7 @@ pub fn one_rep_max_options(
     o.max_kg = *max_kg;
     o.posture = posture.then(|| search::HalfSquat::for_scene(&lift_scene));
     o.submaximal = *submaximal;
+    o.retries = *retries;
     Ok((lift_scene, o))
 }
 

@@ -315,6 +315,9 @@ pub enum Action {
         /// End time of each lift, s.
         #[serde(default = "default_end_s")]
         end_s: f64,
+        /// Searches of a failed load after the first (`--retries`).
+        #[serde(default)]
+        retries: usize,
     },
     /// How well the point scene's own timings are determined (`squatjump profile`,
     /// docs/model.md §10.1), about the timings the scene holds.

@@ -138,6 +138,7 @@ fn lift_options(budget: usize) -> OneRepMaxOptions {
         max_kg: 400.0,
         posture: None,
         submaximal: None,
+        retries: 0,
     }
 }
 
@@ -465,4 +466,32 @@ fn the_half_squat_is_a_scene_value_the_posture_mode_follows() {
         let field = bad.split('=').next().unwrap();
         assert!(e.contains(field), "{bad}: {e}");
     }
+}
+
+/// A load that fails is searched again with the next seeds from the same start: the attempt
+/// counts its retries and all their evaluations, and is never worse than the first search.
+#[test]
+fn a_failed_load_is_retried_with_the_next_seeds_and_never_scores_worse() {
+    let base = scene("sj_50kg.ron", &[]);
+    let at = |retries: usize| {
+        let o = OneRepMaxOptions {
+            start_kg: 150.0,
+            max_kg: 150.0,
+            retries,
+            ..lift_options(16)
+        };
+        one_rep_max::run(&base, &o, &|_, _, _| {}).unwrap().0
+    };
+    let (once, thrice) = (at(0), at(2));
+    let (first, retried) = (&once.failed[0], &thrice.failed[0]);
+    assert_eq!((first.retries, retried.retries), (0, 2));
+    assert!(retried.evaluations >= 3 * 16, "{}", retried.evaluations);
+    assert!(
+        retried.best_score <= first.best_score,
+        "retried {} against once {}",
+        retried.best_score,
+        first.best_score
+    );
+    assert_eq!(one_rep_max::retry_seed(7, 0), 7);
+    assert_ne!(one_rep_max::retry_seed(7, 1), 7);
 }
