@@ -205,6 +205,17 @@ pub fn one_rep_max_text(scene: &Scene, r: &OneRepMaxReport) -> String {
         );
     }
     ceiling_lines(&mut o, &r.static_ceiling);
+    if let Some(b) = &r.best_half_squat_ceiling {
+        let _ = writeln!(
+            o,
+            "  highest static ceiling of the half squat's postures that can be held: {} at hip \
+             {:.1} deg, knee {:.1} deg, ankle {:.1} deg",
+            ceiling_words(b),
+            b.angles_rad.hip.to_degrees(),
+            b.angles_rad.knee.to_degrees(),
+            b.angles_rad.ankle.to_degrees()
+        );
+    }
     let mut failed: Vec<&Attempt> = r.failed.iter().collect();
     failed.sort_by(|a, b| a.load_kg.total_cmp(&b.load_kg));
     for a in failed {

@@ -184,6 +184,59 @@ pub fn lift_ceiling(scene: &Scene) -> LiftCeiling {
     }
 }
 
+/// Grid step of [`best_half_squat_ceiling`], deg.
+pub const HALF_SQUAT_GRID_DEG: f64 = 1.0;
+
+/// Values from `lo` to `hi` (deg) every [`HALF_SQUAT_GRID_DEG`], both ends included, in rad.
+fn grid_rad([lo, hi]: [f64; 2]) -> Vec<f64> {
+    let n = ((hi - lo) / HALF_SQUAT_GRID_DEG).round().max(0.0) as usize;
+    (0..=n)
+        .map(|i| (lo + (hi - lo) * i as f64 / n.max(1) as f64).to_radians())
+        .collect()
+}
+
+/// The best start of a half squat, statically: the highest static ceiling over the postures
+/// of its knee, hip and ankle ranges (a [`HALF_SQUAT_GRID_DEG`] grid, each range's ends
+/// included) whose system centre of mass, with that ceiling's load, lies horizontally over
+/// the sole (the posture mode's constraint, [`crate::search::lift::posture_penalty`]).
+/// `None` when no posture of the grid can be held; a posture without a ceiling (every joint
+/// holds [`MAX_CEILING_KG`]) is the best.
+pub fn best_half_squat_ceiling(
+    scene: &Scene,
+    h: &crate::search::HalfSquat,
+) -> Option<StaticCeiling> {
+    let knees = grid_rad([h.knee_deg - h.knee_tol_deg, h.knee_deg + h.knee_tol_deg]);
+    let (hips, ankles) = (grid_rad(h.hip_deg), grid_rad(h.ankle_deg));
+    let mut best: Option<StaticCeiling> = None;
+    let mut at = scene.clone();
+    for &knee in &knees {
+        for &hip in &hips {
+            for &ankle in &ankles {
+                let angles = Joints { hip, knee, ankle };
+                let c = static_ceiling(scene, &angles);
+                let higher = match (c.ceiling_kg, best.as_ref().map(|b| b.ceiling_kg)) {
+                    (_, None) => true,
+                    (Some(a), Some(Some(b))) => a > b,
+                    (None, Some(Some(_))) => true,
+                    (_, Some(None)) => false,
+                };
+                if !higher {
+                    continue;
+                }
+                at.start_posture = angles;
+                at.barbell = Barbell::for_load(
+                    c.ceiling_kg.unwrap_or(MAX_CEILING_KG),
+                    bar_distance_m(scene),
+                );
+                if crate::search::lift::posture_penalty(&at).is_none() {
+                    best = Some(c);
+                }
+            }
+        }
+    }
+    best
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -312,5 +365,47 @@ mod tests {
             assert!(r.path_minimum.ceiling_kg.unwrap() <= kg);
             assert_eq!(r.path_postures, PATH_INTERVALS + 1);
         }
+    }
+
+    #[test]
+    fn the_best_half_squat_is_held_and_no_held_posture_of_a_coarser_grid_beats_it() {
+        let sc = sj_50kg();
+        let h = crate::search::HalfSquat::default();
+        let best = best_half_squat_ceiling(&sc, &h).expect("some half squat can be held");
+        let kg = best.ceiling_kg.expect("a ceiling");
+        let held = |angles: Joints<f64>, load: f64| {
+            let mut at = sc.clone();
+            at.start_posture = angles;
+            at.barbell = Barbell::for_load(load, sc.barbell.unwrap().distance_from_hip_m);
+            let x = crate::scene::rest::start_com(&at).x;
+            (0.0..=sc.subject.foot.sole_length_m).contains(&x)
+        };
+        assert!(
+            held(best.angles_rad, kg),
+            "the best posture's COM leaves the sole"
+        );
+        let knee = best.angles_rad.knee.to_degrees();
+        assert!((85.0 - 1e-9..=95.0 + 1e-9).contains(&knee), "knee {knee}");
+        // Every held posture of a 5 deg grid over the same ranges holds no more.
+        let mut n = 0;
+        for knee in [85.0f64, 90.0, 95.0] {
+            for hip in (60..=150).step_by(5) {
+                for ankle in (-50..=0).step_by(5) {
+                    let angles = Joints {
+                        hip: (hip as f64).to_radians(),
+                        knee: knee.to_radians(),
+                        ankle: (ankle as f64).to_radians(),
+                    };
+                    let c = static_ceiling(&sc, &angles).ceiling_kg.unwrap();
+                    if held(angles, c) {
+                        n += 1;
+                        assert!(c <= kg + 1e-9, "{hip}/{knee}/{ankle}: {c} over {kg}");
+                    }
+                }
+            }
+        }
+        assert!(n > 10, "only {n} postures of the coarse grid can be held");
+        // The jump's own start (knee 86.5 deg) is a half squat that can be held: no higher.
+        assert!(lift_ceiling(&sc).start.ceiling_kg.unwrap() <= kg);
     }
 }

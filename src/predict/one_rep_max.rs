@@ -188,6 +188,11 @@ pub struct OneRepMaxReport {
     /// The static ceiling in full: the start posture's limiting joint and torques, and the
     /// lowest ceiling on the straight path in joint space to standing, with its posture.
     pub static_ceiling: LiftCeiling,
+    /// The posture mode's best start statically: the highest static ceiling of the half
+    /// squat's postures that can be held ([`ceiling::best_half_squat_ceiling`]), whatever
+    /// the search finds. Absent in the default mode.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub best_half_squat_ceiling: Option<ceiling::StaticCeiling>,
     /// Search method.
     pub method: &'static str,
     /// The run's seed.
@@ -412,6 +417,10 @@ pub fn run(
         standing_rise_m: standing_rise(&with_load(&at, o.start_kg)),
         static_ceiling_kg: ceiling.start.ceiling_kg,
         static_ceiling: ceiling,
+        best_half_squat_ceiling: o
+            .posture
+            .as_ref()
+            .and_then(|h| ceiling::best_half_squat_ceiling(&with_load(scene, o.start_kg), h)),
         method: o.search.method.name(),
         seed: o.search.seed,
         messages,

@@ -70,6 +70,7 @@ pub fn result_keys(action: &Action) -> &'static [&'static str] {
         "static_ceiling_kg",
         "start_posture_deg",
         "static_ceiling",
+        "best_half_squat_ceiling",
         "method",
         "seed",
         "messages",
