@@ -390,7 +390,7 @@ mod tests {
         let mut n = 0;
         for knee in [85.0f64, 90.0, 95.0] {
             for hip in (60..=150).step_by(5) {
-                for ankle in (-50..=0).step_by(5) {
+                for ankle in (-40..=0).step_by(5) {
                     let angles = Joints {
                         hip: (hip as f64).to_radians(),
                         knee: knee.to_radians(),

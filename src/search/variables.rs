@@ -233,13 +233,14 @@ pub struct HalfSquat {
 
 impl Default for HalfSquat {
     /// Knee 90 ± 5 deg; hip 60–150 deg (trunk from well forward to nearly upright); ankle
-    /// −50 to 0 deg (shank from well forward to vertical).
+    /// −40 to 0 deg (shank from forward at the ankle's anatomical limit, which a start
+    /// posture may not pass, to vertical).
     fn default() -> Self {
         HalfSquat {
             knee_deg: 90.0,
             knee_tol_deg: 5.0,
             hip_deg: [60.0, 150.0],
-            ankle_deg: [-50.0, 0.0],
+            ankle_deg: [-crate::scene::ANKLE_LIMIT_RAD.to_degrees(), 0.0],
         }
     }
 }
