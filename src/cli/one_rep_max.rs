@@ -2,16 +2,14 @@
 
 use std::path::PathBuf;
 
-use squatjump::predict;
 use squatjump::predict::one_rep_max::{self, defaults};
-use squatjump::search::{self, Goal};
+use squatjump::search;
 use squatjump::{output, Model, Override, RolloutOptions};
 
 use super::args::{dash, one_on_stdout, SearchArgs};
 use super::exit::RunFailed;
 use super::out::{outln, report_text};
 use super::progress::progress;
-use super::search::with_timings;
 
 /// `squatjump one-rep-max`.
 #[derive(clap::Args)]
@@ -167,9 +165,7 @@ pub(crate) fn one_rep_max(a: &OneRepMaxArgs) -> anyhow::Result<()> {
     if let (Some(path), Some(kg), Some(t)) =
         (&search.write_scene, report.one_rep_max_kg, &report.timings)
     {
-        let mut loaded = predict::with_load(&sc, kg);
-        loaded.search_bounds = options.bounds;
-        let best = with_timings(&loaded, &Goal::Lift(options.standing), t)?;
+        let best = one_rep_max::lift_scene(&sc, kg, &options, t)?;
         super::out::write_output(path, squatjump::scene::to_ron(&best)?.as_bytes())?;
     }
     if search.json {
@@ -201,9 +197,7 @@ pub(crate) fn one_rep_max_report(
             RunFailed("--report: no load was lifted, so there is nothing to show".into()).into(),
         );
     };
-    let mut loaded = predict::with_load(sc, kg);
-    loaded.search_bounds = options.bounds;
-    let best_scene = with_timings(&loaded, &Goal::Lift(options.standing), t)?;
+    let best_scene = one_rep_max::lift_scene(sc, kg, options, t)?;
     let lift = squatjump::rollout::simulate_with_poses(
         &Model::build(&best_scene),
         RolloutOptions {

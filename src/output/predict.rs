@@ -185,7 +185,11 @@ pub fn one_rep_max_text(scene: &Scene, r: &OneRepMaxReport) -> String {
         let list: Vec<String> = t
             .iter()
             .filter(|(k, _)| !k.ends_with("_rad"))
-            .map(|(k, v)| format!("{k} {:.1} ms", v * 1e3))
+            .map(|(k, v)| match k.ends_with("_s") {
+                true => format!("{k} {:.1} ms", v * 1e3),
+                // An activation level (a plateau, a fall's end level), 0 to 1.
+                false => format!("{k} {v:.3}"),
+            })
             .collect();
         let _ = writeln!(o, "  timings: {}", list.join(", "));
     }

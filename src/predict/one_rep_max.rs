@@ -205,6 +205,45 @@ pub struct OneRepMaxReport {
     pub wall_s: f64,
 }
 
+/// The variables a load's lift searches: the timings within the lift's bounds, and the start
+/// posture and the plateaus in their modes.
+fn lift_variables(sc: &Scene, options: &OneRepMaxOptions) -> Vec<search::Variable> {
+    let mut vars = search::variables(sc, &Goal::Lift(options.standing), false);
+    if let Some(h) = &options.posture {
+        vars.extend(search::posture_variables(h));
+    }
+    if let Some(lowest) = options.submaximal {
+        vars.extend(search::plateau_variables(lowest));
+    }
+    vars
+}
+
+/// The scene of a lift as searched: `scene` with the load, the lift's bounds and every value
+/// of `timings` (an attempt's, by name: timings, start posture, plateaus). An error names a
+/// variable the timings lack.
+pub fn lift_scene(
+    scene: &Scene,
+    load_kg: f64,
+    options: &OneRepMaxOptions,
+    timings: &BTreeMap<String, f64>,
+) -> Result<Scene> {
+    let mut sc = with_load(scene, load_kg);
+    sc.search_bounds = options.bounds;
+    let vars = lift_variables(&sc, options);
+    let x = vars
+        .iter()
+        .map(|v| {
+            timings.get(&v.name).copied().ok_or_else(|| {
+                Error::option(
+                    "timings",
+                    format!("the lift's timings have no `{}`", v.name),
+                )
+            })
+        })
+        .collect::<Result<Vec<f64>>>()?;
+    Ok(search::apply(&sc, &vars, &x))
+}
+
 /// Searches the timings of one load and replays the best lift. The search starts from
 /// `start` (timings by name, s) where given, else from the scene's timings. A load whose
 /// start posture cannot be held (with a `Hold` start, a level above full activation) fails
@@ -220,13 +259,7 @@ pub fn attempt(
     let mut sc = with_load(scene, load_kg);
     sc.search_bounds = options.bounds;
     let goal = Goal::Lift(options.standing);
-    let mut vars = search::variables(&sc, &goal, false);
-    if let Some(h) = &options.posture {
-        vars.extend(search::posture_variables(h));
-    }
-    if let Some(lowest) = options.submaximal {
-        vars.extend(search::plateau_variables(lowest));
-    }
+    let vars = lift_variables(&sc, options);
     if let Err(e) = crate::model::Model::try_build(&sc) {
         let a = Attempt {
             load_kg,

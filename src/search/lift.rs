@@ -64,7 +64,7 @@ pub fn lifted(result: &RolloutResult, standing: Standing) -> bool {
 
 /// Score of a lift rollout (lower is better; 0 exactly when [`lifted`]): the smallest
 /// [`Standing::deviation`] reached (deg for hip and knee beyond the tolerance, cm for the
-/// bar point's shortfall), plus [`FLIGHT_PENALTY`] for a flight phase and [`LIMIT_PENALTY`]
+/// bar point's shortfall and for the extrapolated COM outside the sole), plus [`FLIGHT_PENALTY`] for a flight phase and [`LIMIT_PENALTY`]
 /// for a broken limit ([`limits_broken`]); [`FAILURE_SCORE`] for a fall or a diverged run.
 pub fn score_result(result: &RolloutResult, standing: Standing) -> f64 {
     let closest = result.closest_to_standing.map(|(_, d)| d);

@@ -1,5 +1,6 @@
 //! The lift of the one-repetition maximum (docs/model.md §13): hold → lift → standing. Its
-//! events are standing (hip, knee and bar point within [`Standing`]'s tolerances) and a
+//! events are standing (hip, knee and bar point within [`Standing`]'s tolerances, balanced
+//! over the sole) and a
 //! flight phase (the first vertical GRF below the toe-off threshold after the hold), which a
 //! lift does not allow: either ends it.
 
@@ -10,9 +11,10 @@ use crate::rollout::record::Outcome;
 use crate::rollout::{standing_rise, Rollout};
 
 /// What counts as standing at the end of a lift: hip and knee within `angle_tol_rad` of
-/// pi (upright), and the bar point (the barbell's centre, or the hip without a barbell) no
+/// pi (upright), the bar point (the barbell's centre, or the hip without a barbell) no
 /// lower than its height in upright standing (hip = knee = pi, ankle 0, sole flat) minus
-/// `height_tol_m`.
+/// `height_tol_m`, and balance: the system's extrapolated centre of mass ([`xcom_x`]) over
+/// the sole, heel to ball, so that the lifter is not falling off his feet as he stands.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Standing {
     /// Largest |pi - angle| of hip and knee that counts as upright, rad.
@@ -22,14 +24,30 @@ pub struct Standing {
 }
 
 impl Standing {
-    /// How far a posture is outside the standing tolerances: the root sum of squares of the
-    /// hip and knee excess over `angle_tol_rad` (in deg) and the bar-point shortfall beyond
-    /// `height_tol_m` (in cm). Zero exactly when the posture counts as standing.
-    pub fn deviation(&self, hip_rad: f64, knee_rad: f64, bar_shortfall_m: f64) -> f64 {
+    /// How far a state is outside the standing tolerances: the root sum of squares of the
+    /// hip and knee excess over `angle_tol_rad` (in deg), the bar-point shortfall beyond
+    /// `height_tol_m` (in cm) and the extrapolated centre of mass's distance outside the
+    /// sole (`xcom_outside_m`, in cm). Zero exactly when the state counts as standing.
+    pub fn deviation(
+        &self,
+        hip_rad: f64,
+        knee_rad: f64,
+        bar_shortfall_m: f64,
+        xcom_outside_m: f64,
+    ) -> f64 {
         let angle = |a: f64| ((PI - a).abs() - self.angle_tol_rad).max(0.0).to_degrees();
         let height = (bar_shortfall_m - self.height_tol_m).max(0.0) * 100.0;
-        (angle(hip_rad).powi(2) + angle(knee_rad).powi(2) + height.powi(2)).sqrt()
+        let balance = xcom_outside_m.max(0.0) * 100.0;
+        (angle(hip_rad).powi(2) + angle(knee_rad).powi(2) + height.powi(2) + balance.powi(2)).sqrt()
     }
+}
+
+/// The extrapolated centre of mass (Hof, Gazendam and Sinke 2005) along the ground, m: the
+/// system COM's x plus its horizontal velocity over the inverted pendulum's eigenfrequency,
+/// x + vx sqrt(h / g), with h the COM's height. Where it lies over the base of support, the
+/// body can stop over its feet; past the heel or the ball it falls off them.
+pub fn xcom_x(com: [f64; 2], com_v: [f64; 2], gravity_m_s2: f64) -> f64 {
+    com[0] + com_v[0] * (com[1].max(0.0) / gravity_m_s2).sqrt()
 }
 
 /// Height of the bar point in upright standing, in the world, m: its height at the start
@@ -58,8 +76,12 @@ pub(super) fn detect(r: &mut Rollout<'_>, standing: Standing, at: StepEnd) -> Op
         return Some(Outcome::Jumped);
     }
     let shortfall = r.events.standing_bar_y - r.bar_point_y();
+    // The sole as the start placed it: heel at x = 0, ball at the sole's length.
+    let row = &r.record.samples[at.row];
+    let xcom = xcom_x(row.com, row.com_v, r.model.scene.gravity_m_s2);
+    let outside = (-xcom).max(xcom - r.model.scene.subject.foot.sole_length_m);
     let k = &r.state.kin;
-    let d = standing.deviation(k.angle[0], k.angle[1], shortfall);
+    let d = standing.deviation(k.angle[0], k.angle[1], shortfall, outside);
     let closest = &mut r.events.closest_to_standing;
     if closest.is_none_or(|(_, best)| d < best) {
         *closest = Some((at.row, d));
