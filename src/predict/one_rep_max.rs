@@ -140,8 +140,9 @@ pub struct Attempt {
     pub wall_s: f64,
     /// Whether the search stopped early (`stop_after`): resume it.
     pub interrupted: bool,
-    /// Why the load was not searched: the start posture cannot be held under it (a `Hold`
-    /// start above full activation). Absent when it was searched.
+    /// Why the load failed for its start: the start posture cannot be held under it (a
+    /// `Hold` start above full activation), so it was not searched; in the posture mode, no
+    /// searched start could be held. Absent otherwise.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub cannot_hold: Option<String>,
     /// Searches made after the first failed (`retries` of the options; absent when none):
@@ -260,26 +261,13 @@ pub fn attempt(
     sc.search_bounds = options.bounds;
     let goal = Goal::Lift(options.standing);
     let vars = lift_variables(&sc, options);
-    if let Err(e) = crate::model::Model::try_build(&sc) {
-        let a = Attempt {
-            load_kg,
-            lifted: false,
-            best_score: search::FAILURE_SCORE,
-            outcome: Outcome::Fell,
-            timings: named(&vars, &search::current(&sc, &vars)),
-            limit_violations: Vec::new(),
-            final_angles_rad: None,
-            final_time_s: None,
-            budget: 0,
-            evaluations: 0,
-            rollouts: 0,
-            seed: 0,
-            wall_s: 0.0,
-            interrupted: false,
-            cannot_hold: Some(e.to_string()),
-            retries: 0,
-        };
-        return Ok((a, None));
+    // The scene's own start must hold the load; in the posture mode each candidate start is
+    // built (and held) in its own rollout, and one that cannot be held scores as a failure.
+    if options.posture.is_none() {
+        if let Err(e) = crate::model::Model::try_build(&sc) {
+            let timings = named(&vars, &search::current(&sc, &vars));
+            return Ok((unheld(load_kg, timings, e.to_string(), None), None));
+        }
     }
     if let Some(start) = start {
         let here = search::current(&sc, &vars);
@@ -301,7 +289,18 @@ pub fn attempt(
         None => search::search(&sc, &vars, &goal, &o, progress)?,
     };
     let best = search::apply(&sc, &vars, &res.best_x);
-    let run = lift::simulate_lift(&best, options.standing)?;
+    let run = match lift::simulate_lift(&best, options.standing) {
+        Ok(run) => run,
+        // The posture mode found no start that can be held under this load.
+        Err(e) if options.posture.is_some() => {
+            let timings = named(&vars, &res.best_x);
+            return Ok((
+                unheld(load_kg, timings, e.to_string(), Some((&o, &res))),
+                None,
+            ));
+        }
+        Err(e) => return Err(e),
+    };
     let last = run.record.last();
     Ok((
         Attempt {
@@ -324,6 +323,34 @@ pub fn attempt(
         },
         Some(run),
     ))
+}
+
+/// A failed attempt whose start cannot be held under the load (`why`): unsearched, or
+/// searched with `searched`'s options and result when no candidate start could be held.
+fn unheld(
+    load_kg: f64,
+    timings: BTreeMap<String, f64>,
+    why: String,
+    searched: Option<(&SearchOptions, &search::SearchResult)>,
+) -> Attempt {
+    Attempt {
+        load_kg,
+        lifted: false,
+        best_score: search::FAILURE_SCORE,
+        outcome: Outcome::Fell,
+        timings,
+        limit_violations: Vec::new(),
+        final_angles_rad: None,
+        final_time_s: None,
+        budget: searched.map_or(0, |(o, _)| o.budget),
+        evaluations: searched.map_or(0, |(_, r)| r.evaluations),
+        rollouts: searched.map_or(0, |(_, r)| r.rollouts),
+        seed: searched.map_or(0, |(o, _)| o.seed),
+        wall_s: searched.map_or(0.0, |(_, r)| r.wall_s),
+        interrupted: searched.is_some_and(|(_, r)| r.interrupted),
+        cannot_hold: Some(why),
+        retries: 0,
+    }
 }
 
 /// A submaximal lift's search in two stages (docs/model.md §13): the maximal lift first

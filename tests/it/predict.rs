@@ -283,6 +283,34 @@ fn a_load_the_start_cannot_hold_fails_unsearched() {
     let why = at_100["cannot_hold"].as_str().expect("cannot_hold");
     assert!(why.contains("cannot hold the start posture"), "{why}");
     assert_eq!(at_100["evaluations"], 0);
+    // In the posture mode the same load is searched: each candidate start holds it or not
+    // on its own (the scene's start is only where the search begins).
+    let o = crate::common::squatjump(&[
+        "one-rep-max",
+        scene,
+        "--posture",
+        "--budget",
+        "8",
+        "--start-kg",
+        "100",
+        "--max-kg",
+        "100",
+        "--step-kg",
+        "100",
+        "--threads",
+        "2",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", crate::common::stderr(&o));
+    let p: serde_json::Value = serde_json::from_str(&crate::common::stdout(&o)).unwrap();
+    let posture_100 = (p["lifted"].as_array().unwrap().iter())
+        .chain(p["failed"].as_array().unwrap())
+        .find(|a| a["load_kg"] == 100.0)
+        .expect("100 kg tried");
+    assert!(
+        posture_100["evaluations"].as_u64().unwrap() >= 8,
+        "{posture_100}"
+    );
     // A load that was searched says nothing of the kind.
     let searched = (v["failed"].as_array().unwrap().iter())
         .find(|a| a["load_kg"] == 0.0)
