@@ -262,21 +262,27 @@ fn the_one_rep_max_grows_with_strength_and_its_lift_stands_without_flight() {
 fn a_load_the_start_cannot_hold_fails_unsearched() {
     let scene = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/athlete/sj_50kg.ron");
     let scene = scene.to_str().unwrap();
-    let o = crate::common::squatjump(&[
-        "one-rep-max",
-        scene,
-        "--budget",
-        "8",
-        "--start-kg",
-        "100",
-        "--max-kg",
-        "100",
-        "--threads",
-        "2",
-        "--json",
-    ]);
-    assert!(o.status.success(), "{}", crate::common::stderr(&o));
-    let v: serde_json::Value = serde_json::from_str(&crate::common::stdout(&o)).unwrap();
+    // `one-rep-max --json` of 100 kg alone, with `extra` flags.
+    let at_100_kg = |extra: &[&str]| {
+        let mut args = vec![
+            "one-rep-max",
+            scene,
+            "--budget",
+            "8",
+            "--start-kg",
+            "100",
+            "--max-kg",
+            "100",
+            "--threads",
+            "2",
+            "--json",
+        ];
+        args.extend_from_slice(extra);
+        let o = crate::common::squatjump(&args);
+        assert!(o.status.success(), "{}", crate::common::stderr(&o));
+        serde_json::from_str::<serde_json::Value>(&crate::common::stdout(&o)).unwrap()
+    };
+    let v = at_100_kg(&[]);
     let at_100 = (v["failed"].as_array().unwrap().iter())
         .find(|a| a["load_kg"] == 100.0)
         .expect("100 kg failed");
@@ -285,24 +291,7 @@ fn a_load_the_start_cannot_hold_fails_unsearched() {
     assert_eq!(at_100["evaluations"], 0);
     // In the posture mode the same load is searched: each candidate start holds it or not
     // on its own (the scene's start is only where the search begins).
-    let o = crate::common::squatjump(&[
-        "one-rep-max",
-        scene,
-        "--posture",
-        "--budget",
-        "8",
-        "--start-kg",
-        "100",
-        "--max-kg",
-        "100",
-        "--step-kg",
-        "100",
-        "--threads",
-        "2",
-        "--json",
-    ]);
-    assert!(o.status.success(), "{}", crate::common::stderr(&o));
-    let p: serde_json::Value = serde_json::from_str(&crate::common::stdout(&o)).unwrap();
+    let p = at_100_kg(&["--posture", "--step-kg", "100"]);
     let posture_100 = (p["lifted"].as_array().unwrap().iter())
         .chain(p["failed"].as_array().unwrap())
         .find(|a| a["load_kg"] == 100.0)
