@@ -145,7 +145,8 @@ pub fn one_rep_max_text(scene: &Scene, r: &OneRepMaxReport) -> String {
     let _ = writeln!(
         o,
         "  standing: hip and knee within {:.1} deg of 180 deg, bar at most {:.3} m below its \
-         standing height ({:.3} m above the start); no GRF below the toe-off threshold",
+         standing height ({:.3} m above the start), balanced (the extrapolated COM over the \
+         sole); no GRF below the toe-off threshold",
         r.standing.angle_tol_rad.to_degrees(),
         r.standing.height_tol_m,
         r.standing_rise_m
