@@ -379,6 +379,46 @@ pub fn score_terms(scene: &Scene, names: &[String]) -> std::result::Result<Vec<S
         .collect()
 }
 
+/// Checks a `OneRepMax` action's loads, end time and lowest plateau; `bad` names the field.
+fn check_one_rep_max(action: &Action, bad: &dyn Fn(&str, String) -> Error) -> Result<()> {
+    let Action::OneRepMax {
+        submaximal,
+        start_kg,
+        step_kg,
+        resolution_kg,
+        max_kg,
+        end_s,
+        ..
+    } = action
+    else {
+        return Ok(());
+    };
+    for (name, kg) in [("start_kg", start_kg), ("max_kg", max_kg)] {
+        crate::predict::check_load(*kg).map_err(|e| bad(name, e.to_string()))?;
+    }
+    for (name, kg) in [("step_kg", step_kg), ("resolution_kg", resolution_kg)] {
+        if !(kg.is_finite() && *kg > 0.0) {
+            return Err(bad(
+                name,
+                format!("must be a positive number of kg, got {kg}"),
+            ));
+        }
+    }
+    if !(end_s.is_finite() && *end_s > 0.0) {
+        return Err(bad(
+            "end_s",
+            format!("must be a positive number of s, got {end_s}"),
+        ));
+    }
+    match submaximal {
+        Some(p) if !(*p > 0.0 && *p <= 1.0) => Err(bad(
+            "submaximal",
+            format!("the lowest plateau must lie in (0, 1], got {p}"),
+        )),
+        _ => Ok(()),
+    }
+}
+
 /// Checks the action's settings (budgets, methods, loads, score terms) against the base
 /// scene. Errors name the field of the sweep file.
 fn check_action(path: &Path, action: &Action, base: &Scene) -> Result<()> {
@@ -428,44 +468,10 @@ fn check_action(path: &Path, action: &Action, base: &Scene) -> Result<()> {
             }
             check_method(method, crate::search::defaults::OPTIMIZE_COOLING)?;
         }
-        Action::OneRepMax {
-            method,
-            budget,
-            submaximal,
-            start_kg,
-            step_kg,
-            resolution_kg,
-            max_kg,
-            end_s,
-            ..
-        } => {
+        Action::OneRepMax { method, budget, .. } => {
             check_budget(*budget)?;
             check_method(method, crate::search::defaults::OPTIMIZE_COOLING)?;
-            for (name, kg) in [("start_kg", start_kg), ("max_kg", max_kg)] {
-                crate::predict::check_load(*kg).map_err(|e| bad(name, e.to_string()))?;
-            }
-            for (name, kg) in [("step_kg", step_kg), ("resolution_kg", resolution_kg)] {
-                if !(kg.is_finite() && *kg > 0.0) {
-                    return Err(bad(
-                        name,
-                        format!("must be a positive number of kg, got {kg}"),
-                    ));
-                }
-            }
-            if !(end_s.is_finite() && *end_s > 0.0) {
-                return Err(bad(
-                    "end_s",
-                    format!("must be a positive number of s, got {end_s}"),
-                ));
-            }
-            if let Some(p) = submaximal {
-                if !(*p > 0.0 && *p <= 1.0) {
-                    return Err(bad(
-                        "submaximal",
-                        format!("the lowest plateau must lie in (0, 1], got {p}"),
-                    ));
-                }
-            }
+            check_one_rep_max(action, &bad)?;
         }
         Action::Profile {
             goal,
