@@ -1,29 +1,41 @@
 //! squatjump's own per-step code makes no heap allocation: a counting global allocator is read
 //! at the boundaries between our work and rapier's pipeline step, over whole rollouts.
+//!
+//! The count is per thread: a rollout runs on the thread that steps it, and the test harness's
+//! own threads (its main thread allocates when it first blocks waiting for the test, at a time
+//! that depends on the machine's load) must not be counted against it.
 
 #[path = "it/common/mod.rs"]
 mod common;
 
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::cell::Cell;
 
 use squatjump::rollout::{ControlInput, Rollout, StepPhase};
 use squatjump::{Model, Protocol, RolloutOptions, StopAt};
 
 struct Counting;
 
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    // A const-initialised `Cell<usize>` has no destructor: reading it never allocates.
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+fn counted() {
+    // `try_with`: an allocation during a thread's teardown finds no counter, and is not ours.
+    let _ = ALLOCATIONS.try_with(|n| n.set(n.get() + 1));
+}
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        counted();
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        counted();
         unsafe { System.realloc(ptr, layout, new_size) }
     }
 }
@@ -31,13 +43,14 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
+/// Allocations made so far on the calling thread.
 fn count() -> usize {
-    ALLOCATIONS.load(Ordering::Relaxed)
+    ALLOCATIONS.with(Cell::get)
 }
 
 #[test]
 fn our_per_step_code_allocates_nothing() {
-    // One test function only: the counter is global to the process.
+    // One test function only: it reads the counter of its own thread.
     // Each scene with and without the body poses a report draws (their buffer is allocated
     // before the first step), and a lift (which also tracks the distance from standing every
     // step).
