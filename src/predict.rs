@@ -9,6 +9,7 @@ use crate::error::{Error, Result};
 use crate::scene::{Barbell, Scene, DEFAULT_BARBELL_DISTANCE_M};
 use crate::search::{Checkpoint, SearchOptions, Variable};
 
+pub mod arrival;
 pub mod ceiling;
 pub mod loads;
 pub mod one_rep_max;

@@ -57,6 +57,7 @@ fn our_per_step_code_allocates_nothing() {
     let lift = Protocol::Lift(squatjump::rollout::Standing {
         angle_tol_rad: 0.087,
         height_tol_m: 0.02,
+        stop: false,
     });
     let jump = Protocol::SquatJump(StopAt::Landing);
     // The last three: with tendons and a falling activation (docs/model.md §18), and the

@@ -23,6 +23,12 @@ pub(crate) struct OneRepMaxArgs {
     /// upright standing (hip = knee = 180 deg, ankle 0, sole flat), m.
     #[arg(long, default_value_t = defaults::HEIGHT_TOL_M)]
     height_tol_m: f64,
+    /// Standing also asks that the lift stop there: the COM's upward speed at standing small
+    /// enough that it rises at most --height-tol-m more (v²/2g), not thrown up through standing
+    /// into a hop. Off by default, as the source counted a lift; every lift reports its
+    /// arrival either way.
+    #[arg(long)]
+    stop: bool,
     /// Bounds of the lift's ramp times, s (LO,HI; they replace the scene's
     /// `search_bounds`: a lift may activate more slowly than a jump).
     #[arg(long, value_delimiter = ',', num_args = 2, default_values_t = defaults::LIFT_RAMP_S)]
@@ -122,6 +128,7 @@ fn options(
         standing: squatjump::rollout::Standing {
             angle_tol_rad: a.angle_tol_deg.to_radians(),
             height_tol_m: a.height_tol_m,
+            stop: a.stop,
         },
         bounds,
         start_kg: a.start_kg,

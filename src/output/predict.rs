@@ -2,6 +2,7 @@
 
 use std::fmt::Write;
 
+use crate::predict::arrival::Arrival;
 use crate::predict::ceiling::{LiftCeiling, StaticCeiling};
 use crate::predict::loads::LoadsReport;
 use crate::predict::one_rep_max::{Attempt, OneRepMaxReport};
@@ -209,6 +210,9 @@ pub fn one_rep_max_text(scene: &Scene, r: &OneRepMaxReport) -> String {
             a.ankle.to_degrees()
         );
     }
+    if let Some(a) = &r.arrival {
+        arrival_line(&mut o, a);
+    }
     ceiling_lines(&mut o, &r.static_ceiling);
     if let Some(b) = &r.best_half_squat_ceiling {
         let _ = writeln!(
@@ -232,6 +236,30 @@ pub fn one_rep_max_text(scene: &Scene, r: &OneRepMaxReport) -> String {
         let _ = writeln!(o, "  note: {m}");
     }
     o
+}
+
+/// How the lift arrives at standing, and whether its activations run on take it off the
+/// ground: standing as the lift counts it does not ask that it stop there.
+fn arrival_line(o: &mut String, a: &Arrival) {
+    let after = match (a.flight_after_s, a.flight_s) {
+        (Some(t), Some(f)) => format!(
+            "run on past standing with its activations, it leaves the ground {:.0} ms later \
+             and flies {:.0} ms (a hop, not a stop)",
+            t * 1e3,
+            f * 1e3
+        ),
+        (Some(t), None) => format!(
+            "run on past standing with its activations, it leaves the ground {:.0} ms later",
+            t * 1e3
+        ),
+        (None, _) => "run on past standing with its activations, it stays on the ground".into(),
+    };
+    let _ = writeln!(
+        o,
+        "  arrival: the COM rises at {:.2} m/s at standing (at least {:.1} cm more); {after}",
+        a.com_vy_m_s,
+        a.ballistic_rise_m * 100.0
+    );
 }
 
 /// A posture's ceiling in words: the load and its limiting joint, or no ceiling.

@@ -9,6 +9,7 @@ use std::collections::BTreeMap;
 
 use serde::Serialize;
 
+use super::arrival::{arrival, Arrival};
 use super::ceiling::{self, LiftCeiling};
 use super::{check_load, load_options, named, with_load, Checkpoints};
 use crate::analysis::JointValues;
@@ -86,6 +87,7 @@ impl OneRepMaxOptions {
             standing: Standing {
                 angle_tol_rad: defaults::ANGLE_TOL_DEG.to_radians(),
                 height_tol_m: defaults::HEIGHT_TOL_M,
+                stop: false,
             },
             bounds: SearchBounds {
                 ramp_s: defaults::LIFT_RAMP_S,
@@ -194,6 +196,9 @@ pub struct OneRepMaxReport {
     /// the search finds. Absent in the default mode.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub best_half_squat_ceiling: Option<ceiling::StaticCeiling>,
+    /// How the heaviest lift arrives at standing, and whether its activations, run on past
+    /// standing, take it off the ground ([`arrival`]). `None` without a lift.
+    pub arrival: Option<Arrival>,
     /// Search method.
     pub method: &'static str,
     /// The run's seed.
@@ -463,7 +468,12 @@ pub fn run(
         _ => scene.clone(),
     };
     let ceiling = ceiling::lift_ceiling(&at);
+    let arrival = match &best {
+        Some((a, r)) => arrival(&lift_scene(scene, a.load_kg, o, &a.timings)?, r)?,
+        None => None,
+    };
     let report = OneRepMaxReport {
+        arrival,
         start_posture_deg: o.posture.and(best.as_ref()).map(|_| {
             let p = at.start_posture;
             [p.hip, p.knee, p.ankle].map(f64::to_degrees)

@@ -35,7 +35,9 @@ use crate::scene::Scene;
 pub use batch::{BatchError, BatchSnapshot};
 pub use control::{ControlInput, Controller};
 pub use options::{Drive, RolloutOptions, StepPhase};
-pub use protocol::{xcom_x, Phase, Protocol, Standing, StopAt, MEASURED_FLIGHT_S};
+pub use protocol::{
+    ballistic_rise_m, xcom_x, Phase, Protocol, Standing, StopAt, MEASURED_FLIGHT_S,
+};
 pub use record::{
     record_capacity, ConstraintErrors, Divergence, Landing, Outcome, Pose, RolloutResult, Sample,
     MAX_TOE_LINKS, RECORD_FLIGHT_S, RECORD_PUSH_OFF_S,

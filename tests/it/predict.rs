@@ -127,6 +127,7 @@ fn lift_options(budget: usize) -> OneRepMaxOptions {
         standing: Standing {
             angle_tol_rad: 5f64.to_radians(),
             height_tol_m: 0.02,
+            stop: false,
         },
         bounds: SearchBounds {
             ramp_s: [0.09, 1.5],
@@ -244,6 +245,18 @@ fn the_one_rep_max_grows_with_strength_and_its_lift_stands_without_flight() {
     let rise = bar(&ro) - y0;
     println!("bar rose {rise:.4} m of {rise_needed:.4} m");
     assert!(rise >= rise_needed - 0.02, "{rise} < {rise_needed} - 0.02");
+
+    // Its arrival, as reported: the last row's COM velocity, and a continuation whose COM
+    // rises at least v²/2g (the ground cannot pull it down faster than gravity).
+    let a = r.arrival.expect("the heaviest lift's arrival");
+    println!("arrival {a:?}");
+    assert_eq!(a.com_vy_m_s, last.com_v[1]);
+    let dt = loaded.integration.dt_s;
+    let g = loaded.gravity_m_s2;
+    assert!(
+        a.com_rise_after_m >= a.ballistic_rise_m - g * dt * dt,
+        "{a:?}"
+    );
 
     // Every failed load was searched twice (a retry), with twice the effort of a lift.
     // (Whether a heavier load always fails is the search's stability, which this budget does
@@ -563,6 +576,7 @@ fn a_lift_falling_off_its_heels_as_it_straightens_does_not_stand() {
     let standing = Standing {
         angle_tol_rad: 5f64.to_radians(),
         height_tol_m: 0.02,
+        stop: false,
     };
     let r = lift::simulate_lift(&sc, standing).unwrap();
     assert_ne!(r.outcome, Outcome::Stood);
@@ -581,4 +595,77 @@ fn a_lift_falling_off_its_heels_as_it_straightens_does_not_stand() {
     assert_eq!(xcom_x([0.1, 1.0], [0.0, 0.0], 9.81), 0.1);
     let lead = xcom_x([0.1, 0.981], [0.5, 0.0], 9.81) - 0.1;
     assert!((lead - 0.5 * 0.1f64.sqrt()).abs() < 1e-12, "{lead}");
+}
+
+/// How a lift arrives at standing: the heaviest lift of SJ+50kg's set-up at 600 evaluations
+/// per load (130 kg, its own half squat, submaximal; docs/results.md) reaches standing with
+/// its COM rising at almost 1 m/s, and its activations, run on past standing, throw it off
+/// the ground a few ms later. The report says so (`arrival`), and the physics holds: the
+/// ground cannot pull, so the COM rises at least v²/2g more after standing.
+#[test]
+fn the_heaviest_lift_arrives_thrown_and_its_own_activations_take_it_off_the_ground() {
+    use squatjump::predict::arrival::arrival;
+    use squatjump::rollout::ballistic_rise_m;
+    use squatjump::search::{lift, HalfSquat};
+    let sc = scene("sj_50kg.ron", &common::sets(&["integration.end_s=3.0"]));
+    let o = OneRepMaxOptions {
+        posture: Some(HalfSquat::default()),
+        submaximal: Some(0.3),
+        ..lift_options(600)
+    };
+    let timings: std::collections::BTreeMap<String, f64> = [
+        ("ankle_onset_s", 0.02912838902217717),
+        ("ankle_plateau", 0.9432153893843702),
+        ("ankle_ramp_s", 0.5052248525262406),
+        ("hip_plateau", 0.9884238988748679),
+        ("hip_ramp_s", 0.09),
+        ("knee_onset_s", 0.0),
+        ("knee_plateau", 0.9722414649942002),
+        ("knee_ramp_s", 0.10477399929657846),
+        ("start_ankle_rad", -0.5417488773626433),
+        ("start_hip_rad", 1.847678569178946),
+        ("start_knee_rad", 1.6553665977198928),
+    ]
+    .into_iter()
+    .map(|(k, v)| (k.to_string(), v))
+    .collect();
+    let lifted = one_rep_max::lift_scene(&sc, 130.0, &o, &timings).unwrap();
+    let r = lift::simulate_lift(&lifted, o.standing).unwrap();
+    assert!(lift::lifted(&r, o.standing), "{:?}", r.outcome);
+    let stood = r.record.last().unwrap();
+    let a = arrival(&lifted, &r).unwrap().unwrap();
+    println!("{a:?}");
+    assert_eq!(a.com_vy_m_s, stood.com_v[1]);
+    assert!(a.com_vy_m_s > 0.8, "{a:?}");
+    let g = lifted.gravity_m_s2;
+    assert_eq!(a.ballistic_rise_m, a.com_vy_m_s.powi(2) / (2.0 * g));
+    assert_eq!(
+        ballistic_rise_m(-0.5, g),
+        0.0,
+        "a COM moving down has no rise to come"
+    );
+    // Run on, it leaves the ground within 20 ms and flies for more than 0.1 s.
+    let up = a.flight_after_s.expect("a flight after standing");
+    assert!((0.0..0.02).contains(&up), "{a:?}");
+    assert!(a.flight_s.expect("a landing") > 0.1, "{a:?}");
+    // At most g of deceleration: the COM rises at least v²/2g (within the step's g dt²).
+    let dt = lifted.integration.dt_s;
+    assert!(
+        a.com_rise_after_m >= a.ballistic_rise_m - g * dt * dt,
+        "{a:?}"
+    );
+    // Asked to stop at standing (`--stop`), the same lift does not stand: it passes the
+    // standing angles moving up too fast, and then leaves the ground.
+    let stop = Standing {
+        stop: true,
+        ..o.standing
+    };
+    let thrown = lift::simulate_lift(&lifted, stop).unwrap();
+    assert_eq!(thrown.outcome, Outcome::Jumped);
+    assert!(!lift::lifted(&thrown, stop));
+    assert_eq!(
+        thrown.record[..r.record.len()],
+        r.record[..],
+        "the same lift"
+    );
 }

@@ -13,7 +13,7 @@
 mod lift;
 mod squat_jump;
 
-pub use lift::{xcom_x, Standing};
+pub use lift::{ballistic_rise_m, xcom_x, Standing};
 pub use squat_jump::{StopAt, MEASURED_FLIGHT_S};
 
 use crate::scene::Scene;

@@ -404,6 +404,7 @@ fn one_rep_max_reports_the_documented_keys() {
             "one_rep_max_kg",
             "timings",
             "final_angles_rad",
+            "arrival",
             "lifted",
             "failed",
             "standing",
