@@ -71,6 +71,7 @@ pub fn result_keys(action: &Action) -> &'static [&'static str] {
         "start_posture_deg",
         "static_ceiling",
         "best_half_squat_ceiling",
+        "arrival",
         "method",
         "seed",
         "messages",
