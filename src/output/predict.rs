@@ -243,20 +243,17 @@ pub fn one_rep_max_text(scene: &Scene, r: &OneRepMaxReport) -> String {
 fn arrival_line(o: &mut String, a: &Arrival) {
     let after = match (a.flight_after_s, a.flight_s) {
         (Some(t), Some(f)) => format!(
-            "run on past standing with its activations, it leaves the ground {:.0} ms later \
-             and flies {:.0} ms (a hop, not a stop)",
+            "it leaves the ground {:.0} ms later and flies {:.0} ms (a hop, not a stop)",
             t * 1e3,
             f * 1e3
         ),
-        (Some(t), None) => format!(
-            "run on past standing with its activations, it leaves the ground {:.0} ms later",
-            t * 1e3
-        ),
-        (None, _) => "run on past standing with its activations, it stays on the ground".into(),
+        (Some(t), None) => format!("it leaves the ground {:.0} ms later", t * 1e3),
+        (None, _) => "it stays on the ground".into(),
     };
     let _ = writeln!(
         o,
-        "  arrival: the COM rises at {:.2} m/s at standing (at least {:.1} cm more); {after}",
+        "  arrival: the COM rises at {:.2} m/s at standing (at least {:.1} cm more); run on \
+         past standing with its activations, {after}",
         a.com_vy_m_s,
         a.ballistic_rise_m * 100.0
     );

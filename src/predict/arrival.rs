@@ -45,7 +45,6 @@ pub fn arrival(lift_scene: &Scene, lift: &RolloutResult) -> Result<Option<Arriva
     );
     let t = |i: Option<usize>| i.and_then(|i| on.record.get(i)).map(|s| s.t);
     let toe_off = t(on.toe_off);
-    let landing = toe_off.and(t(on.landing));
     let com_rise_after_m = (on.record.iter())
         .filter(|s| s.t >= stood.t)
         .map(|s| s.com[1] - stood.com[1])
@@ -54,7 +53,7 @@ pub fn arrival(lift_scene: &Scene, lift: &RolloutResult) -> Result<Option<Arriva
         com_vy_m_s: stood.com_v[1],
         ballistic_rise_m: ballistic_rise_m(stood.com_v[1], lift.gravity_m_s2),
         flight_after_s: toe_off.map(|t| t - stood.t),
-        flight_s: toe_off.zip(landing).map(|(up, down)| down - up),
+        flight_s: toe_off.zip(t(on.landing)).map(|(up, down)| down - up),
         com_rise_after_m,
     }))
 }

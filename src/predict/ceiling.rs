@@ -214,13 +214,9 @@ pub fn best_half_squat_ceiling(
             for &ankle in &ankles {
                 let angles = Joints { hip, knee, ankle };
                 let c = static_ceiling(scene, &angles);
-                let higher = match (c.ceiling_kg, best.as_ref().map(|b| b.ceiling_kg)) {
-                    (_, None) => true,
-                    (Some(a), Some(Some(b))) => a > b,
-                    (None, Some(Some(_))) => true,
-                    (_, Some(None)) => false,
-                };
-                if !higher {
+                // No ceiling (every joint holds the most tried) ranks above any ceiling.
+                let kg = |c: &StaticCeiling| c.ceiling_kg.unwrap_or(f64::INFINITY);
+                if best.as_ref().is_some_and(|b| kg(&c) <= kg(b)) {
                     continue;
                 }
                 at.start_posture = angles;

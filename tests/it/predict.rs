@@ -573,11 +573,7 @@ fn a_lift_falling_off_its_heels_as_it_straightens_does_not_stand() {
         (0.09, 0.10631333995398977, 0.17195706209890924);
     (t.hip.onset_s, t.knee.onset_s, t.ankle.onset_s) = (0.0, 0.0, 0.0);
     t.ankle.plateau = 0.5197277147153823;
-    let standing = Standing {
-        angle_tol_rad: 5f64.to_radians(),
-        height_tol_m: 0.02,
-        stop: false,
-    };
+    let standing = lift_options(0).standing;
     let r = lift::simulate_lift(&sc, standing).unwrap();
     assert_ne!(r.outcome, Outcome::Stood);
     assert!(!lift::lifted(&r, standing));

@@ -47,9 +47,10 @@ impl Standing {
         let angle = |a: f64| ((PI - a).abs() - self.angle_tol_rad).max(0.0).to_degrees();
         let height = (bar_shortfall_m - self.height_tol_m).max(0.0) * 100.0;
         let balance = xcom_outside_m.max(0.0) * 100.0;
-        let thrown = match self.stop {
-            true => (ballistic_rise_m - self.height_tol_m).max(0.0) * 100.0,
-            false => 0.0,
+        let thrown = if self.stop {
+            (ballistic_rise_m - self.height_tol_m).max(0.0) * 100.0
+        } else {
+            0.0
         };
         (angle(hip_rad).powi(2)
             + angle(knee_rad).powi(2)
