@@ -194,6 +194,7 @@ fn options(a: &CalibrateArgs) -> anyhow::Result<SearchOptions> {
             .map(search::Checkpoint::read)
             .transpose()?,
         stop_after: a.stop_after,
+        stop_at: None,
         cancel: None,
     })
 }

@@ -65,6 +65,7 @@ pub(crate) fn compare_models_command(a: &CompareModelsArgs) -> anyhow::Result<()
         checkpoint: None,
         resume: None,
         stop_after: None,
+        stop_at: None,
         cancel: None,
     };
     squatjump::search::check_method(&options.method)?;

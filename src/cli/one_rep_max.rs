@@ -76,6 +76,11 @@ pub(crate) struct OneRepMaxArgs {
     /// before it counts as failed.
     #[arg(long, default_value_t = 0, value_name = "N")]
     retries: usize,
+    /// End each load's search at its first lift instead of spending its budget. With a small
+    /// --step-kg and --sigma the climb follows one family of lifts upwards (continuation):
+    /// `--step-kg 2 --sigma 0.03 --first-lift`.
+    #[arg(long)]
+    first_lift: bool,
     /// Write the per-step record of the heaviest lift to this CSV file (`-`: standard
     /// output).
     #[arg(long, value_name = "FILE")]
@@ -138,6 +143,7 @@ fn options(
         posture: a.posture.then_some(half_squat),
         submaximal: a.submaximal.then_some(a.plateau_min),
         retries: a.retries,
+        first_lift: a.first_lift,
     })
 }
 

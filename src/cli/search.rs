@@ -107,6 +107,7 @@ impl SearchArgs {
             checkpoint: None,
             resume: None,
             stop_after: self.stop_after,
+            stop_at: None,
             cancel: None,
         })
     }

@@ -50,6 +50,12 @@ pub struct OneRepMaxOptions {
     /// A load that fails is searched again up to this many times, from the same warm start
     /// with the next seeds ([`retry_seed`]), before it counts as failed (0: once).
     pub retries: usize,
+    /// Each load's search ends at its first lift (the end of the first generation that
+    /// lifts; [`SearchOptions::stop_at`] 0) instead of spending its budget. With small load
+    /// steps and a small CMA-ES step size the climb then follows one family of lifts
+    /// upwards from lift to lift (continuation), at the cost of one or two generations a
+    /// lifted load.
+    pub first_lift: bool,
 }
 
 /// The study's settings when none is given, by `squatjump one-rep-max` and a sweep's
@@ -100,6 +106,7 @@ impl OneRepMaxOptions {
             posture: None,
             submaximal: None,
             retries: 0,
+            first_lift: false,
         }
     }
 }
@@ -158,6 +165,10 @@ fn is_zero(n: &usize) -> bool {
     *n == 0
 }
 
+fn is_false(b: &bool) -> bool {
+    !*b
+}
+
 /// The result: `squatjump one-rep-max --json`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct OneRepMaxReport {
@@ -203,6 +214,10 @@ pub struct OneRepMaxReport {
     pub method: &'static str,
     /// The run's seed.
     pub seed: u64,
+    /// Whether each load's search ended at its first lift ([`OneRepMaxOptions::first_lift`];
+    /// absent when not).
+    #[serde(skip_serializing_if = "is_false")]
+    pub first_lift: bool,
     /// What the bracket says (e.g. lifted up to the heaviest load tried).
     pub messages: Vec<String>,
     /// Whether a search stopped early: the bracket is unfinished.
@@ -283,12 +298,15 @@ pub fn attempt(
             .collect();
         sc = search::apply(&sc, &vars, &x);
     }
-    let o = load_options(
+    let mut o = load_options(
         &options.search,
         options.checkpoints.as_ref(),
         load_kg,
         options.search.threads,
     )?;
+    if options.first_lift {
+        o.stop_at = Some(0.0);
+    }
     let res = match options.submaximal {
         Some(_) => submaximal_search(&mut sc, &vars, &goal, &o, progress)?,
         None => search::search(&sc, &vars, &goal, &o, progress)?,
@@ -493,6 +511,7 @@ pub fn run(
             .and_then(|h| ceiling::best_half_squat_ceiling(&with_load(scene, o.start_kg), h)),
         method: o.search.method.name(),
         seed: o.search.seed,
+        first_lift: o.first_lift,
         messages,
         interrupted,
         wall_s: start.elapsed().as_secs_f64(),

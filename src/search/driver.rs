@@ -84,6 +84,10 @@ pub struct SearchOptions {
     pub resume: Option<Checkpoint>,
     /// Stop (as if interrupted) after this many evaluations, saving the checkpoint.
     pub stop_after: Option<usize>,
+    /// End the search, finished (not interrupted), at the end of the first batch (a CMA-ES
+    /// generation) whose best score is at or below this: a lift search's 0 ends it at its
+    /// first lift. `None`: the search spends its budget.
+    pub stop_at: Option<f64>,
     /// Stop (as if interrupted) at the next batch once this flag is set: a caller's cancel
     /// (the `serve` page's).
     pub cancel: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
@@ -188,6 +192,7 @@ pub(super) fn drive(
         }),
         budget: options.budget,
         stop_after: options.stop_after,
+        stop_at: options.stop_at,
         cancel: options.cancel.clone(),
         checkpoint: options.checkpoint.clone(),
         fingerprint: fp,

@@ -94,6 +94,8 @@ pub(super) struct Evaluator<'a> {
     pub(super) state: std::sync::Mutex<EvalState>,
     pub(super) budget: usize,
     pub(super) stop_after: Option<usize>,
+    /// [`super::SearchOptions::stop_at`].
+    pub(super) stop_at: Option<f64>,
     pub(super) cancel: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
     pub(super) checkpoint: Option<(PathBuf, f64)>,
     pub(super) fingerprint: String,
@@ -351,6 +353,12 @@ impl Evaluator<'_> {
     }
 
     pub(super) fn done(&self) -> bool {
-        self.is_interrupted() || self.evaluations() >= self.budget
+        self.is_interrupted() || self.evaluations() >= self.budget || self.reached()
+    }
+
+    /// Whether the best score is at or below [`Evaluator::stop_at`].
+    fn reached(&self) -> bool {
+        let best = self.lock().best.as_ref().map(|b| b.1);
+        self.stop_at.zip(best).is_some_and(|(at, b)| b <= at)
     }
 }

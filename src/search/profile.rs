@@ -320,6 +320,7 @@ impl Walker<'_> {
             checkpoint: None,
             resume: None,
             stop_after: None,
+            stop_at: None,
             cancel: None,
         };
         let r = search(&base, others, goal, &options, &|_, _| {})?;

@@ -204,6 +204,7 @@ fn run(job: &Job, sc: &Scene, goal: &Goal, paths: &[String]) -> Result<Outcome, 
         checkpoint: None,
         resume: None,
         stop_after: None,
+        stop_at: None,
         cancel: Some(Arc::clone(&job.cancel)),
     };
     let result = search::search(sc, &vars, goal, &options, &|n, best| {

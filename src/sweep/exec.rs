@@ -89,6 +89,7 @@ fn search_options(
         checkpoint: None,
         resume: None,
         stop_after: None,
+        stop_at: None,
         cancel: None,
     };
     if let Some(c) = checkpoint {

@@ -29,6 +29,7 @@ fn options(budget: usize, threads: usize) -> SearchOptions {
         checkpoint: None,
         resume: None,
         stop_after: None,
+        stop_at: None,
         cancel: None,
     }
 }
@@ -140,6 +141,7 @@ fn lift_options(budget: usize) -> OneRepMaxOptions {
         posture: None,
         submaximal: None,
         retries: 0,
+        first_lift: false,
     }
 }
 

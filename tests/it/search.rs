@@ -70,6 +70,7 @@ fn options(method: Method, budget: usize, threads: usize) -> SearchOptions {
         checkpoint: None,
         resume: None,
         stop_after: None,
+        stop_at: None,
         cancel: None,
     }
 }
@@ -474,4 +475,36 @@ fn a_cancelled_search_stops_at_its_next_batch_with_its_best_so_far() {
             "{name}: the best point scores its best score"
         );
     }
+}
+
+/// A search given `stop_at` ends, finished and not interrupted, at the end of the first
+/// batch (CMA-ES generation) whose best is at or below it: it is the same search as the one
+/// that spends its budget, cut where that one's best first reaches the score. (The 1RM's
+/// `first_lift` is `stop_at` 0, a lift search's score of a lift.)
+#[test]
+fn a_search_with_a_score_to_stop_at_is_the_full_search_cut_there() {
+    let (sc, vars) = target_scene();
+    let cma = Method::Cmaes {
+        population: Some(8),
+        sigma: 0.3,
+    };
+    let full = run(&sc, &vars, &options(cma.clone(), 160, 2));
+    assert!(full.history.len() >= 3, "{:?}", full.history);
+    // A score the full search reaches half-way along its improvements.
+    let k = full.history.len() / 2;
+    let (at, score) = full.history[k];
+    let cut = SearchOptions {
+        stop_at: Some(score),
+        ..options(cma, 160, 2)
+    };
+    let first = run(&sc, &vars, &cut);
+    println!(
+        "{:?}; stopped at {score} after {}",
+        full.history, first.evaluations
+    );
+    assert!(at < full.evaluations, "the full search went on past it");
+    assert_eq!(first.evaluations, at);
+    assert_eq!(first.history, full.history[..=k]);
+    assert_eq!(first.best_score, score);
+    assert!(!first.interrupted);
 }

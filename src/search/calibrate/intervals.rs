@@ -151,6 +151,7 @@ fn reoptimise(
                 checkpoint: None,
                 resume: None,
                 stop_after: None,
+                stop_at: None,
                 cancel: None,
             };
             let goal = Goal::Match(cond.terms.clone());

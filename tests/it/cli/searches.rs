@@ -434,6 +434,7 @@ fn one_rep_max_reports_the_documented_keys() {
         assert!(a["evaluations"].as_u64().unwrap() >= 24);
     }
     assert_eq!(v["failed"][0]["load_kg"], 60.0);
+    assert!(v.get("first_lift").is_none(), "absent unless asked for");
     // Interrupted in its first load, then resumed from the checkpoint directory: the same
     // attempts as the uninterrupted run.
     let dir = scratch("one_rep_max_cli");
@@ -483,4 +484,37 @@ fn one_rep_max_reports_the_documented_keys() {
         ],
         &["--lift-ramp-s"],
     );
+}
+
+/// `--first-lift`: each lifted load's search ends at its first lift, well inside its budget,
+/// and the report says so (the key is absent without it).
+#[test]
+fn one_rep_max_first_lift_ends_each_lifted_load_at_its_first_lift() {
+    let s50 = scene_path("sj_50kg.ron");
+    let v = json(&[
+        "one-rep-max",
+        s50.to_str().unwrap(),
+        "--posture",
+        "--submaximal",
+        "--sigma",
+        "0.03",
+        "--start-kg",
+        "60",
+        "--step-kg",
+        "2",
+        "--max-kg",
+        "62",
+        "--budget",
+        "600",
+        "--first-lift",
+        "--threads",
+        "2",
+        "--json",
+    ]);
+    assert_eq!(v["first_lift"], true);
+    assert_eq!(v["one_rep_max_kg"], 62.0, "{v}");
+    for a in v["lifted"].as_array().unwrap() {
+        let n = a["evaluations"].as_u64().unwrap();
+        assert!(0 < n && n < 600, "{a}");
+    }
 }

@@ -101,6 +101,7 @@ pub fn search_options(method: Method, budget: usize, threads: usize) -> SearchOp
         checkpoint: None,
         resume: None,
         stop_after: None,
+        stop_at: None,
         cancel: None,
     }
 }
