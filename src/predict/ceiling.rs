@@ -207,6 +207,8 @@ pub fn best_half_squat_ceiling(
 ) -> Option<StaticCeiling> {
     let knees = grid_rad([h.knee_deg - h.knee_tol_deg, h.knee_deg + h.knee_tol_deg]);
     let (hips, ankles) = (grid_rad(h.hip_deg), grid_rad(h.ankle_deg));
+    // No ceiling (every joint holds the most tried) ranks above any ceiling.
+    let kg = |c: &StaticCeiling| c.ceiling_kg.unwrap_or(f64::INFINITY);
     let mut best: Option<StaticCeiling> = None;
     let mut at = scene.clone();
     for &knee in &knees {
@@ -214,8 +216,6 @@ pub fn best_half_squat_ceiling(
             for &ankle in &ankles {
                 let angles = Joints { hip, knee, ankle };
                 let c = static_ceiling(scene, &angles);
-                // No ceiling (every joint holds the most tried) ranks above any ceiling.
-                let kg = |c: &StaticCeiling| c.ceiling_kg.unwrap_or(f64::INFINITY);
                 if best.as_ref().is_some_and(|b| kg(&c) <= kg(b)) {
                     continue;
                 }

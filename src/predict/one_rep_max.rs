@@ -165,10 +165,6 @@ fn is_zero(n: &usize) -> bool {
     *n == 0
 }
 
-fn is_false(b: &bool) -> bool {
-    !*b
-}
-
 /// The result: `squatjump one-rep-max --json`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct OneRepMaxReport {
@@ -216,7 +212,7 @@ pub struct OneRepMaxReport {
     pub seed: u64,
     /// Whether each load's search ended at its first lift ([`OneRepMaxOptions::first_lift`];
     /// absent when not).
-    #[serde(skip_serializing_if = "is_false")]
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
     pub first_lift: bool,
     /// What the bracket says (e.g. lifted up to the heaviest load tried).
     pub messages: Vec<String>,
