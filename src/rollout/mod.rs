@@ -134,6 +134,11 @@ struct Detectors {
     toe_off_candidate: Option<usize>,
     /// The contact force the events saw at the candidate's row, N.
     candidate_grf_y: f64,
+    /// The contact force the events saw at the row before the candidate's (at or above the
+    /// threshold, or the candidate would have started there), N.
+    candidate_before_grf_y: f64,
+    /// The contact force the events saw at the last row after the hold, N (0 before any).
+    previous_grf_y: f64,
     /// The interpolated take-off state ([`RolloutResult::take_off`]).
     take_off: Option<Sample>,
     landing: Option<usize>,

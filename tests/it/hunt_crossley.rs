@@ -105,6 +105,40 @@ fn toe_off_is_interpolated_inside_its_step() {
     }
 }
 
+/// Toe-off moves continuously with the model: over nine corner stiffnesses 1,500 N/m^1.5 apart
+/// (the calibrated athlete's SJ+25kg on a sole of 6 × 10⁵ / 8 × 10⁴ N/m^1.5, c = 0.7 s/m) the
+/// toe-off time rises step by step, no step more than 1.5 times another. The take-off is
+/// interpolated between the contact forces of the two states around the crossing; when it
+/// took the force the step applied as the first of them, a force already under the threshold
+/// there put toe-off at the step's end, 0.4 ms late, at two of these nine (measured), and the
+/// COM's speed at toe-off dropped by 3 mm/s with it.
+#[test]
+fn toe_off_moves_continuously_with_the_sole() {
+    let times: Vec<f64> = (0..9)
+        .map(|i| {
+            let k = 5.94e5 + 1.5e3 * i as f64;
+            let sc = scene(
+                "athlete/sj_25kg.ron",
+                &sets(&[
+                    &format!("subject.foot_contact.stiffness={k:e}"),
+                    "subject.foot_contact.toe_stiffness=8e4",
+                    "subject.foot_contact.dissipation_s_per_m=0.7",
+                ]),
+            );
+            let res = run(&sc);
+            res.take_off.expect("an interpolated take-off").t
+        })
+        .collect();
+    let steps: Vec<f64> = times.windows(2).map(|w| w[1] - w[0]).collect();
+    let (lo, hi) = steps.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &d| {
+        (lo.min(d), hi.max(d))
+    });
+    assert!(
+        lo > 0.0 && hi < 1.5 * lo,
+        "toe-off times {times:?}, steps {steps:?}"
+    );
+}
+
 /// The published timings jump on the Hunt–Crossley contact in every shipped scene, and the
 /// contact force is smooth: from 0.08 s to 5 ms before toe-off no step changes the GRF's slope
 /// by more than 10 N (measured: 0.6 SJbw, 0.3 Model A, 0.5 SJ+25kg, 4.0 N SJ+50kg; with the
@@ -150,7 +184,7 @@ fn largest_change_on_drawn_sets_mm(name: &str) -> (f64, usize) {
 }
 
 /// The time-step criterion itself: halving dt moves h by less than 1 mm on 16 drawn timing
-/// sets. It holds on Model A, SJ+25kg and SJ+50kg (measured: 0.81, 0.69 and 0.60 mm; 11, 14
+/// sets. It holds on Model A, SJ+25kg and SJ+50kg (measured: 0.87, 0.97 and 0.57 mm; 11, 14
 /// and 5 of the sets jump). SJbw fails it on one set, in the next test.
 #[test]
 fn halving_dt_moves_h_by_less_than_1_mm_on_16_drawn_timing_sets() {
@@ -169,12 +203,12 @@ fn halving_dt_moves_h_by_less_than_1_mm_on_16_drawn_timing_sets() {
 }
 
 /// SJbw does not meet the criterion: one of its 16 drawn sets, a 7 mm hop that leaves the
-/// plate with the knee at 85 deg, moves by 1.42 mm: its GRF falls through 10 N at about 1 N
-/// per 0.2 ms, so that a newton more in the toe's tail at dt / 2 moves toe-off 4.7 ms later
-/// (docs/results.md, "The Hunt–Crossley contact"). The other 14 move by at most 0.89 mm.
-/// Run with `--ignored`.
+/// plate from the toe tip with the knee at 85 deg, moves by 1.36 mm. Its toe chain's force on
+/// the way down does not converge in dt, and the slow fall through 10 N moves toe-off 4.5 ms
+/// later at dt / 2 (docs/performance.md, "What set 13 is"). The other 14 that jump move by at
+/// most 0.89 mm. Run with `--ignored`.
 #[test]
-#[ignore = "fails: one SJbw set moves by 1.42 mm (docs/results.md)"]
+#[ignore = "fails: one SJbw set moves by 1.36 mm (docs/performance.md)"]
 fn sjbw_halving_dt_moves_h_by_less_than_1_mm_on_16_drawn_timing_sets() {
     let (worst, jumps) = largest_change_on_drawn_sets_mm("sj_bw.ron");
     assert!(

@@ -82,12 +82,14 @@ fn toe_off_candidate(r: &mut Rollout<'_>, at: StepEnd) {
         if e.toe_off_candidate.is_none() {
             e.toe_off_candidate = Some(at.row);
             e.candidate_grf_y = at.grf_y;
+            e.candidate_before_grf_y = e.previous_grf_y;
             e.pending_limit_flags = 0;
         }
     } else if e.toe_off_candidate.take().is_some() {
         r.state.limit_flags |= e.pending_limit_flags;
         e.pending_limit_flags = 0;
     }
+    e.previous_grf_y = at.grf_y;
 }
 
 /// Toe-off: a candidate below the threshold for the confirmation window is confirmed, and the
@@ -115,12 +117,13 @@ fn confirm_toe_off(
 }
 
 /// With the Hunt–Crossley contact, the take-off state inside the step where the contact
-/// force crossed the threshold: between the state before the candidate row (whose force the
-/// candidate row's step applied) and the candidate's, linearly in the force.
+/// force crossed the threshold: between the state before the candidate row and the
+/// candidate's, linearly in the contact force of those two states (the forces the events saw
+/// at the two rows, not the force the step applied between them).
 fn take_off(r: &Rollout<'_>, c: usize) -> Option<Sample> {
     r.place.contact_sites.as_ref()?;
     let rec = &r.record.samples;
-    let (before, after) = (rec[c].grf_y, r.events.candidate_grf_y);
+    let (before, after) = (r.events.candidate_before_grf_y, r.events.candidate_grf_y);
     let threshold = r.model.scene.toe_off_threshold_n;
     if c == 0 || before < threshold || before <= after {
         return Some(rec[c]);
