@@ -352,13 +352,14 @@ impl Evaluator<'_> {
         self.interrupted.load(std::sync::atomic::Ordering::Relaxed) || self.cancelled()
     }
 
+    /// Whether the search ends: interrupted, its budget spent, or its best score at or below
+    /// [`Evaluator::stop_at`] (the state read under one lock).
     pub(super) fn done(&self) -> bool {
-        self.is_interrupted() || self.evaluations() >= self.budget || self.reached()
-    }
-
-    /// Whether the best score is at or below [`Evaluator::stop_at`].
-    fn reached(&self) -> bool {
-        let best = self.lock().best.as_ref().map(|b| b.1);
-        self.stop_at.zip(best).is_some_and(|(at, b)| b <= at)
+        if self.is_interrupted() {
+            return true;
+        }
+        let state = self.lock();
+        let reached = (self.stop_at.zip(state.best.as_ref())).is_some_and(|(at, b)| b.1 <= at);
+        state.evaluations >= self.budget || reached
     }
 }
